@@ -1,0 +1,10 @@
+// microkf: one include gives the whole public API.
+//
+// Header-only, C++17, no heap, no exceptions, no RTTI, no iostream, no global constructors.
+// Every header below is also usable on its own.
+#pragma once
+
+#include "microkf/version.hpp"
+
+#include "microkf/scalar/overflow_flag.hpp"
+#include "microkf/scalar/traits.hpp"

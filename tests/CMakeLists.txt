@@ -1,0 +1,23 @@
+include(microkfCatch2)
+
+# Test-only helpers (Catch2 include shim, JSON reader for the reference vectors, ...).
+add_library(microkf_test_support INTERFACE)
+target_include_directories(microkf_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+target_compile_definitions(microkf_test_support INTERFACE
+  MICROKF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(microkf_test_support INTERFACE microkf::microkf microkf::catch2_main)
+
+# microkf_add_test(<name> <source>...): one Catch2 executable; each TEST_CASE becomes a ctest test.
+# Keep one executable per header under test: Eigen templates compile slowly, and small
+# translation units let the two cores of a CI machine build in parallel.
+function(microkf_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE microkf_test_support)
+  microkf_target_warnings(${name})
+  catch_discover_tests(${name} TEST_PREFIX "${name}.")
+endfunction()
+
+microkf_add_test(test_umbrella_header test_umbrella_header.cpp)
+
+# Consumption paths a user relies on (find_package after install, add_subdirectory, plain -I).
+add_subdirectory(consumers)

@@ -1,0 +1,59 @@
+# Runs one consumption scenario end to end; called by ctest as `cmake -P run_consumer.cmake`.
+#   MODE=find_package      install microkf into a fresh prefix, then build a consumer project
+#                          with find_package(microkf CONFIG) and check the pkg-config file
+#   MODE=add_subdirectory  build a consumer project that add_subdirectory()s the source tree
+#   MODE=plain_include     compile a firmware-style source with only -I include (and Eigen),
+#                          -fno-exceptions -fno-rtti, as a Makefile-based firmware would
+# Inputs: MODE, SOURCE_DIR, BUILD_DIR (microkf's build tree), WORK_DIR, CXX, EIGEN_INCLUDE_DIR.
+cmake_minimum_required(VERSION 3.16)
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    string(REPLACE ";" " " cmd "${ARGN}")
+    message(FATAL_ERROR "command failed (${rc}): ${cmd}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+file(MAKE_DIRECTORY "${WORK_DIR}")
+set(consumers "${SOURCE_DIR}/tests/consumers")
+
+if(MODE STREQUAL "find_package")
+  set(prefix "${WORK_DIR}/prefix")
+  run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+  foreach(f include/microkf/microkf.hpp share/cmake/microkf/microkfConfig.cmake
+            share/cmake/microkf/microkfConfigVersion.cmake share/pkgconfig/microkf.pc)
+    if(NOT EXISTS "${prefix}/${f}")
+      message(FATAL_ERROR "install did not produce ${f}")
+    endif()
+  endforeach()
+  run(${CMAKE_COMMAND} -S "${consumers}/find_package" -B "${WORK_DIR}/build"
+      -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX})
+  run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+  run("${WORK_DIR}/build/consumer")
+  # pkg-config users get the include path and the C++17 flag.
+  find_program(PKG_CONFIG pkg-config)
+  if(PKG_CONFIG)
+    set(ENV{PKG_CONFIG_PATH} "${prefix}/share/pkgconfig")
+    run(${PKG_CONFIG} --cflags microkf)
+    string(STRIP "${last_output}" pc_cflags)
+    separate_arguments(pc_cflags UNIX_COMMAND "${pc_cflags}")
+    run(${CXX} ${pc_cflags} "${consumers}/consumer_main.cpp" -o "${WORK_DIR}/pkg_config_consumer")
+    run("${WORK_DIR}/pkg_config_consumer")
+  endif()
+elseif(MODE STREQUAL "add_subdirectory")
+  run(${CMAKE_COMMAND} -S "${consumers}/add_subdirectory" -B "${WORK_DIR}/build"
+      -DMICROKF_SOURCE_DIR=${SOURCE_DIR} -DCMAKE_CXX_COMPILER=${CXX})
+  run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+  run("${WORK_DIR}/build/consumer")
+elseif(MODE STREQUAL "plain_include")
+  run(${CXX} -std=c++17 -O2 -Wall -Wextra -Werror -fno-exceptions -fno-rtti
+      -I "${SOURCE_DIR}/include" -isystem "${EIGEN_INCLUDE_DIR}"
+      "${consumers}/plain_include/firmware_main.cpp" -o "${WORK_DIR}/firmware_main")
+  run("${WORK_DIR}/firmware_main")
+else()
+  message(FATAL_ERROR "unknown MODE '${MODE}'")
+endif()
+message(STATUS "consumer scenario ${MODE}: ok")
