@@ -5,6 +5,7 @@
 #pragma once
 
 #include "microkf/version.hpp"
+#include "microkf/status.hpp"
 
 #include "microkf/scalar/overflow_flag.hpp"
 #include "microkf/scalar/traits.hpp"
