@@ -9,3 +9,7 @@
 
 #include "microkf/scalar/overflow_flag.hpp"
 #include "microkf/scalar/traits.hpp"
+
+// Operation counts of every filter step and MCU cost profiles (constexpr, no Eigen needed).
+#include "microkf/complexity.hpp"
+#include "microkf/mcu.hpp"

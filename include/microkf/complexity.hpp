@@ -1,0 +1,469 @@
+// Exact operation counts of every filter step, as closed-form polynomials in n, m and p.
+//
+// n = states, m = measurement rows, p = inputs (p = 0: no input). Each function returns what the
+// filter code in this library executes, counted by microkf::Counted<T> and checked equal in
+// tests/test_complexity_*.cpp over a sweep of (n, m, p). The derivation of every formula from the
+// code is in docs/complexity.md.
+//
+// Convention (Valade et al., Sensors 2017, sec. 4): an (a x b)(b x c) product costs abc
+// multiplications and a(b-1)c additions; subtractions count as additions. The user's model
+// functions (f, h and their Jacobians) are not counted as arithmetic: they are reported as call
+// counts, since only the user knows what they cost.
+//
+// constexpr, no heap, no iostream: usable in firmware (e.g. static_assert a budget).
+#pragma once
+
+#include <cstdint>
+
+namespace microkf {
+namespace complexity {
+
+/// Signed, so that formulas read as written (a(b-1)c) and differences of counts are meaningful.
+using count_t = std::int64_t;
+
+/// Arithmetic operations of one step, by class.
+struct Ops {
+  count_t adds = 0;   ///< additions and subtractions
+  count_t muls = 0;   ///< multiplications
+  count_t divs = 0;   ///< divisions
+  count_t sqrts = 0;  ///< square roots
+
+  /// The paper's FLOP total: every class at weight one.
+  constexpr count_t total() const noexcept { return adds + muls + divs + sqrts; }
+
+  constexpr Ops& operator+=(const Ops& o) noexcept {
+    adds += o.adds;
+    muls += o.muls;
+    divs += o.divs;
+    sqrts += o.sqrts;
+    return *this;
+  }
+  friend constexpr Ops operator+(Ops a, const Ops& b) noexcept { return a += b; }
+  friend constexpr Ops operator*(count_t k, const Ops& a) noexcept {
+    return Ops{k * a.adds, k * a.muls, k * a.divs, k * a.sqrts};
+  }
+  friend constexpr bool operator==(const Ops& a, const Ops& b) noexcept {
+    return a.adds == b.adds && a.muls == b.muls && a.divs == b.divs && a.sqrts == b.sqrts;
+  }
+  friend constexpr bool operator!=(const Ops& a, const Ops& b) noexcept { return !(a == b); }
+};
+
+/// Calls of the user's model functions in one step.
+struct Calls {
+  count_t f = 0;           ///< process model x' = f(x, u, dt)
+  count_t f_jacobian = 0;  ///< its Jacobian df/dx (EKF)
+  count_t q = 0;           ///< process noise Q(dt)
+  count_t h = 0;           ///< measurement model h(x)
+  count_t h_jacobian = 0;  ///< its Jacobian dh/dx (EKF)
+  count_t r = 0;           ///< measurement noise R
+
+  constexpr Calls& operator+=(const Calls& o) noexcept {
+    f += o.f;
+    f_jacobian += o.f_jacobian;
+    q += o.q;
+    h += o.h;
+    h_jacobian += o.h_jacobian;
+    r += o.r;
+    return *this;
+  }
+  friend constexpr Calls operator+(Calls a, const Calls& b) noexcept { return a += b; }
+  friend constexpr bool operator==(const Calls& a, const Calls& b) noexcept {
+    return a.f == b.f && a.f_jacobian == b.f_jacobian && a.q == b.q && a.h == b.h &&
+           a.h_jacobian == b.h_jacobian && a.r == b.r;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Building blocks (paper's convention).
+
+/// (a x b)(b x c): abc multiplications, a(b-1)c additions; nothing when b = 0.
+constexpr Ops product(count_t a, count_t b, count_t c) noexcept {
+  return b == 0 ? Ops{} : Ops{a * (b - 1) * c, a * b * c, 0, 0};
+}
+
+/// Only the lower triangle (diagonal included) of an (a x b)(b x a) product whose result is
+/// known to be symmetric: a(a+1)/2 dot products of length b.
+constexpr Ops lower_product(count_t a, count_t b) noexcept {
+  return b == 0 ? Ops{} : Ops{a * (a + 1) / 2 * (b - 1), a * (a + 1) / 2 * b, 0, 0};
+}
+
+/// Element-wise sum or difference of two a x b matrices.
+constexpr Ops sum(count_t a, count_t b) noexcept { return Ops{a * b, 0, 0, 0}; }
+
+/// Lower triangle (diagonal included) of the sum of two symmetric a x a matrices.
+constexpr Ops lower_sum(count_t a) noexcept { return Ops{a * (a + 1) / 2, 0, 0, 0}; }
+
+
+// ---------------------------------------------------------------------------------------------
+// Step costs, split into the sub-steps a reader wants to see.
+
+/// Division by a pivot costs one division per pivot and a multiplication per value on floating
+/// types, a division per value on fixed point (detail::PivotDivider); the counts differ.
+enum class Arithmetic : std::uint8_t { floating, fixed };
+
+/// Measurement update of the KF and EKF: FilterOptions::covariance_form and
+/// FilterOptions::sequential_update (with a diagonal R). With symmetrisation on (the default), an
+/// m = 1 update always takes the sequential path.
+enum class UpdateForm : std::uint8_t {
+  joseph,             ///< batch, (I-KH) P (I-KH)^T + K R K^T (the default)
+  short_form,         ///< batch, (I-KH) P
+  sequential_joseph,  ///< one scalar row at a time, Joseph form per row
+  sequential_short,   ///< one scalar row at a time, short form per row
+};
+
+struct PredictCost {
+  Ops sigma_points;  ///< UKF: Cholesky of (n+lambda) P and the 2n+1 points
+  Ops state;         ///< x = F x (+ B u), or the unscented mean
+  Ops covariance;    ///< P = F P F^T + Q, or the unscented covariance
+  Calls calls;
+  constexpr Ops total() const noexcept { return sigma_points + state + covariance; }
+};
+
+struct UpdateCost {
+  Ops sigma_points;           ///< UKF/hybrid: points drawn from (x, P) for the update
+  Ops innovation;             ///< y = z - H x (or z - h(x), z - unscented mean)
+  Ops innovation_covariance;  ///< S = H P H^T + R (or its unscented analogue) and its factor
+  Ops gain;                   ///< K
+  Ops state_correction;       ///< x = x + K y
+  Ops covariance_correction;  ///< P correction
+  Ops statistics;             ///< NIS y^T S^-1 y (and what the gate needs)
+  Calls calls;
+  constexpr Ops total() const noexcept {
+    return sigma_points + innovation + innovation_covariance + gain + state_correction +
+           covariance_correction + statistics;
+  }
+};
+
+struct StepCost {
+  PredictCost predict;
+  UpdateCost update;
+  constexpr Ops total() const noexcept { return predict.total() + update.total(); }
+  constexpr Calls calls() const noexcept { return predict.calls + update.calls; }
+};
+
+/// The filters the benchmark compares.
+enum class Filter : std::uint8_t {
+  kf,             ///< KalmanFilter, Joseph update (default options)
+  kf_short,       ///< KalmanFilter, short-form update
+  kf_sequential,  ///< KalmanFilter, sequential scalar rows
+  steady_state,   ///< constant-gain filter
+  ekf,            ///< ExtendedKalmanFilter with model f, h (Joseph update)
+  ukf,            ///< UnscentedKalmanFilter, unscented predict and update
+  hybrid,         ///< linear predict, unscented update
+};
+
+inline constexpr Filter all_filters[] = {Filter::kf,           Filter::kf_short, Filter::kf_sequential,
+                                         Filter::steady_state, Filter::ekf,      Filter::ukf,
+                                         Filter::hybrid};
+
+constexpr const char* to_string(Filter f) noexcept {
+  switch (f) {
+    case Filter::kf: return "kf";
+    case Filter::kf_short: return "kf_short";
+    case Filter::kf_sequential: return "kf_sequential";
+    case Filter::steady_state: return "steady_state";
+    case Filter::ekf: return "ekf";
+    case Filter::ukf: return "ukf";
+    case Filter::hybrid: return "hybrid";
+  }
+  return "?";
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Kernels, one function per routine in microkf/detail (same names), counted as the code runs.
+namespace kernel {
+
+constexpr count_t tri(count_t a) noexcept { return a * (a + 1) / 2; }      // entries of a triangle
+constexpr count_t tri_strict(count_t a) noexcept { return a * (a - 1) / 2; }
+constexpr count_t tetra(count_t a) noexcept { return a * (a - 1) * (a - 2) / 6; }
+
+/// PivotDivider over `values` values sharing one pivot: floating, one reciprocal 1/d then a
+/// multiply per value; fixed, a division per value.
+constexpr Ops divide_by_pivot(count_t values, Arithmetic a) noexcept {
+  return a == Arithmetic::fixed ? Ops{0, 0, values, 0} : Ops{0, values, 1, 0};
+}
+
+/// Ldlt::compute on m x m (detail/ldlt.hpp). Column j: j products L_jk D_k, the pivot
+/// D_j = A_jj - sum_k L_jk (L_jk D_k) (j mul + j sub), then m-1-j entries of j mul + j sub each,
+/// divided by the pivot.
+constexpr Ops ldlt_compute(count_t m, Arithmetic a) noexcept {
+  Ops o{tri_strict(m) + tetra(m), 2 * tri_strict(m) + tetra(m), 0, 0};
+  // m pivots, each divides the m-1-j entries below it: tri_strict(m) values in all.
+  if (a == Arithmetic::fixed) return o + Ops{0, 0, tri_strict(m), 0};
+  return o + Ops{0, tri_strict(m), m, 0};
+}
+
+/// Ldlt::forward_in_place on `cols` columns: unit lower triangular, m(m-1)/2 mul + sub each.
+constexpr Ops ldlt_forward(count_t m, count_t cols) noexcept {
+  return Ops{cols * tri_strict(m), cols * tri_strict(m), 0, 0};
+}
+
+/// Ldlt::solve_in_place on `cols` columns: forward, divide by the pivots, backward.
+constexpr Ops ldlt_solve(count_t m, count_t cols, Arithmetic a) noexcept {
+  const Ops pivots = a == Arithmetic::fixed ? Ops{0, 0, m * cols, 0} : Ops{0, m * cols, m, 0};
+  return ldlt_forward(m, cols) + pivots + ldlt_forward(m, cols);
+}
+
+/// Ldlt::quadratic_form: w = L^-1 y, then sum_i w_i * w_i / D_i from T(0) (a true division).
+constexpr Ops ldlt_quadratic_form(count_t m) noexcept {
+  return ldlt_forward(m, 1) + Ops{m, m, m, 0};
+}
+
+/// propagate_covariance (detail/covariance_kernels.hpp): FP = F P (an Eigen product), then the
+/// lower triangle of (FP) F^T + Q as Q_ij + sum_k FP_ik F_jk (n mul + n add per entry).
+/// Full: the Eigen product (FP) F^T, then + Q.
+constexpr Ops propagate_covariance(count_t n, bool symmetric) noexcept {
+  if (symmetric) return product(n, n, n) + Ops{tri(n) * n, tri(n) * n, 0, 0};
+  return product(n, n, n) + product(n, n, n) + sum(n, n);
+}
+
+/// update_covariance, symmetric evaluation. Joseph: W = K S - U (n m entries of m mul + m add
+/// from -U), then per lower entry P_ij + sum_c (W_ic K_jc - K_ic U_jc): 2m mul + 2m add.
+/// Short: per lower entry P_ij - sum_c K_ic U_jc: m mul + m sub.
+constexpr Ops update_covariance_symmetric(count_t n, count_t m, bool joseph) noexcept {
+  if (joseph) return Ops{n * m * m, n * m * m, 0, 0} + Ops{2 * m * tri(n), 2 * m * tri(n), 0, 0};
+  return Ops{m * tri(n), m * tri(n), 0, 0};
+}
+
+/// update_covariance_row (one sequential row). Joseph: w = k s - u (n mul + n sub), then per
+/// lower entry P_ij + w_i k_j - k_i u_j (2 mul + 2 add). Short: P_ij - k_i u_j.
+constexpr Ops update_covariance_row(count_t n, bool joseph) noexcept {
+  if (joseph) return Ops{n, n, 0, 0} + Ops{2 * tri(n), 2 * tri(n), 0, 0};
+  return Ops{tri(n), tri(n), 0, 0};
+}
+
+} // namespace kernel
+
+
+// ---------------------------------------------------------------------------------------------
+// Linear update (detail/linear_update.hpp), shared by the KF and the EKF. The innovation y is
+// formed by the caller; `innovation` here holds only what the update itself adds to it.
+
+/// batch_update, symmetric evaluation (m >= 2, or sequential not chosen).
+constexpr UpdateCost batch_update(count_t n, count_t m, bool joseph, Arithmetic a) noexcept {
+  UpdateCost c;
+  // U = P H^T (Eigen product), lower triangle of S = R + H U, S = L D L^T.
+  c.innovation_covariance = product(n, n, m) + Ops{kernel::tri(m) * n, kernel::tri(m) * n, 0, 0} +
+                            kernel::ldlt_compute(m, a);
+  c.statistics = kernel::ldlt_quadratic_form(m);            // NIS = y^T S^-1 y
+  c.gain = kernel::ldlt_solve(m, n, a);                     // S K^T = U^T on n columns
+  c.state_correction = product(n, m, 1) + sum(n, 1);        // x + K y
+  c.covariance_correction = kernel::update_covariance_symmetric(n, m, joseph);
+  return c;
+}
+
+/// sequential_update: per row, u = P h_r^T (from 0), s = R_rr + h_r u, the cross terms
+/// C_jr = h_j u (j > r) that rebuild S, y'_r = y_r - h_r dx, k = u / s, NIS += y'_r (y'_r / s),
+/// dx += k y'_r, one rank-one covariance row update; then S from C and the pivots, x + dx.
+constexpr UpdateCost sequential_update(count_t n, count_t m, bool joseph, Arithmetic a) noexcept {
+  using kernel::tri_strict;
+  const bool fixed = a == Arithmetic::fixed;
+  UpdateCost c;
+  c.innovation = Ops{m * n, m * n, 0, 0};  // y'_r = y_r - h_r dx
+  // s_r = R_rr + h_r u (n mul + n add), C_jr = 0 + h_j u (n mul + n add), and the batch S:
+  // S_jk = C_jk + sum_{i<k} C_ji (C_ki / s_i), (m^3 - m)/6 terms, each with its own pivot
+  // divider (floating: a reciprocal and a multiply; fixed: a division).
+  const count_t terms = (m * m * m - m) / 6;
+  c.innovation_covariance = Ops{m * n, m * n, 0, 0} + Ops{tri_strict(m) * n, tri_strict(m) * n, 0, 0} +
+                            (fixed ? Ops{terms, terms, terms, 0} : Ops{terms, 2 * terms, terms, 0});
+  // u = P h^T from T(0) (n^2 mul + n^2 add per row) and k = u / s.
+  c.gain = m * Ops{n * n, n * n, 0, 0} + m * kernel::divide_by_pivot(n, a);
+  c.statistics = fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, 0, 0};  // NIS += y' * div(y')
+  c.state_correction = Ops{m * n, m * n, 0, 0} + sum(n, 1);      // dx += k y', then x + dx
+  c.covariance_correction = m * kernel::update_covariance_row(n, joseph);
+  return c;
+}
+
+/// What FilterOptions selects: sequential for m = 1 (symmetric kernels) or when asked.
+constexpr UpdateCost linear_update(count_t n, count_t m, UpdateForm form, Arithmetic a) noexcept {
+  const bool joseph = form == UpdateForm::joseph || form == UpdateForm::sequential_joseph;
+  const bool sequential =
+      m == 1 || form == UpdateForm::sequential_joseph || form == UpdateForm::sequential_short;
+  return sequential ? sequential_update(n, m, joseph, a) : batch_update(n, m, joseph, a);
+}
+
+// ---------------------------------------------------------------------------------------------
+// KalmanFilter (kalman_filter.hpp), default options (symmetric kernels).
+
+/// predict(F, Q) (p = 0) or predict(F, B, u, Q): x = F x (+ B u), P = F P F^T + Q.
+constexpr PredictCost kf_predict(count_t n, count_t p) noexcept {
+  PredictCost c;
+  c.state = product(n, n, 1);
+  if (p > 0) c.state += product(n, p, 1) + sum(n, 1);
+  c.covariance = kernel::propagate_covariance(n, true);
+  return c;
+}
+
+/// update(H, R, z): y = z - H x, then the linear update.
+constexpr UpdateCost kf_update(count_t n, count_t m, UpdateForm form = UpdateForm::joseph,
+                               Arithmetic a = Arithmetic::floating) noexcept {
+  UpdateCost c = linear_update(n, m, form, a);
+  c.innovation += product(m, n, 1) + sum(m, 1);
+  return c;
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// UnscentedKalmanFilter (unscented_kalman_filter.hpp), default options: sigma points re-drawn
+// before each update, symmetric kernels. s = 2n + 1 sigma points.
+
+namespace kernel {
+
+/// cholesky_upper_lapack_order on n x n (detail/unscented_square_root.hpp). The recursive
+/// LAPACK order performs each product U_ki U_kj of the textbook algorithm exactly once, so it
+/// costs what Cholesky-Crout costs: (n^3 - n)/6 mul and add, n(n-1)/2 div, n sqrt.
+constexpr Ops cholesky(count_t n) noexcept {
+  return Ops{(n * n * n - n) / 6, (n * n * n - n) / 6, tri_strict(n), n};
+}
+
+/// draw_sigma_points: x +- U(k, j) for j >= k only (U is upper triangular), n(n+1) adds.
+constexpr Ops draw_sigma_points(count_t n) noexcept { return Ops{2 * tri(n), 0, 0, 0}; }
+
+/// weighted_mean of r rows over s points: w_0 chi_0 + sum_i w_i chi_i.
+constexpr Ops weighted_mean(count_t r, count_t s) noexcept { return Ops{r * (s - 1), r * s, 0, 0}; }
+
+/// residuals of r rows over s points.
+constexpr Ops residuals(count_t r, count_t s) noexcept { return Ops{r * s, 0, 0, 0}; }
+
+/// weighted_covariance (symmetric): Wc_i Y_ki (r s mul), then per lower entry a dot product
+/// of length s plus the noise entry.
+constexpr Ops weighted_covariance(count_t r, count_t s) noexcept {
+  return Ops{tri(r) * s, r * s + tri(r) * s, 0, 0};
+}
+
+/// weighted_cross_covariance n x r: per entry sum_i Wc_i (dx_ji dz_ki), 2s mul + (s-1) add.
+constexpr Ops weighted_cross_covariance(count_t n, count_t r, count_t s) noexcept {
+  return Ops{n * r * (s - 1), 2 * n * r * s, 0, 0};
+}
+
+/// positive_definite_ldlt on m x m (detail/unscented_inverse.hpp): per pivot k, a division
+/// l = w_ik / d per row below, and a subtraction l w_jk per lower entry of the trailing block.
+constexpr Ops positive_definite_ldlt(count_t m) noexcept {
+  return Ops{(m * m * m - m) / 6, (m * m * m - m) / 6, tri_strict(m), 0};
+}
+
+/// inverse_lapack_order on m x m, for S with no row exchange and no exact zero produced in
+/// the substitutions (a dense S; the code skips zero right-hand entries, as LAPACK's dtrsm
+/// does, so the count is data dependent otherwise). LU: per pivot k < m-1 one reciprocal and
+/// m-1-k multiplies (fixed: divisions), and (m-1-k)^2 mul + sub. Forward substitution on
+/// column j of the identity starts at row j: (m-j)(m-j-1)/2 mul + sub; backward: a division
+/// per row and m(m-1)/2 mul + sub.
+constexpr Ops inverse_lapack_order(count_t m, Arithmetic a) noexcept {
+  const count_t squares = (m - 1) * m * (2 * m - 1) / 6;  // sum_{t<m} t^2
+  Ops lu{squares, squares, 0, 0};
+  lu += a == Arithmetic::fixed ? Ops{0, 0, tri_strict(m), 0}
+                               : Ops{0, tri_strict(m), m - 1, 0};
+  const Ops forward{(m * m * m - m) / 6, (m * m * m - m) / 6, 0, 0};
+  const Ops backward{m * tri_strict(m), m * tri_strict(m), m * m, 0};
+  return lu + forward + backward;
+}
+
+} // namespace kernel
+
+/// Sigma points from (x, P): floating, (n + lambda) P (n^2 mul), its Cholesky factor, x +- U.
+/// Fixed point factors P and scales the upper triangle of U by sqrt(n + lambda) instead.
+constexpr Ops ukf_sigma_points(count_t n, Arithmetic a = Arithmetic::floating) noexcept {
+  const Ops scale = a == Arithmetic::fixed ? Ops{0, kernel::tri(n), 0, 0} : Ops{0, n * n, 0, 0};
+  return scale + kernel::cholesky(n) + kernel::draw_sigma_points(n);
+}
+
+/// predict(process, u, dt): points, 2n+1 calls of f, unscented mean and covariance (+ Q).
+constexpr PredictCost ukf_predict(count_t n, Arithmetic a = Arithmetic::floating) noexcept {
+  const count_t s = 2 * n + 1;
+  PredictCost c;
+  c.sigma_points = ukf_sigma_points(n, a);
+  c.state = kernel::weighted_mean(n, s);
+  c.covariance = kernel::residuals(n, s) + kernel::weighted_covariance(n, s);
+  c.calls.f = s;
+  c.calls.q = 1;
+  return c;
+}
+
+/// Linear predict of the UKF (the hybrid filter's): x = F x + B u, P = (F P) F^T + Q, lower
+/// triangle. Written out in the filter, but the same count as the KalmanFilter's predict.
+constexpr PredictCost ukf_linear_predict(count_t n, count_t p) noexcept {
+  PredictCost c;
+  c.state = Ops{n * (n - 1) + n * p, n * n + n * p, 0, 0};
+  c.covariance = product(n, n, n) + Ops{kernel::tri(n) * n, kernel::tri(n) * n, 0, 0};
+  return c;
+}
+
+/// update(measurement, z): points re-drawn from (x, P), 2n+1 calls of h, predicted measurement,
+/// S (+ R), Pxz, y = z - z^, LDL^T test of S, LAPACK-order inverse, NIS, K = Pxz S^-1,
+/// x + K y, P - K (S K^T) on the lower triangle.
+constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic::floating) noexcept {
+  const count_t s = 2 * n + 1;
+  UpdateCost c;
+  c.sigma_points = ukf_sigma_points(n, a);
+  c.innovation = kernel::weighted_mean(m, s) + sum(m, 1);
+  c.innovation_covariance = kernel::residuals(m, s) + kernel::weighted_covariance(m, s) +
+                            kernel::positive_definite_ldlt(m) + kernel::inverse_lapack_order(m, a);
+  c.statistics = Ops{m * m - 1, m * m + m, 0, 0};  // (y^T S^-1) y
+  c.gain = kernel::residuals(n, s) + kernel::weighted_cross_covariance(n, m, s) + product(n, m, m);
+  c.state_correction = product(n, m, 1) + sum(n, 1);
+  c.covariance_correction = product(m, m, n) + Ops{kernel::tri(n) * m, kernel::tri(n) * m, 0, 0};
+  c.calls.h = s;
+  c.calls.r = 1;
+  return c;
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// ExtendedKalmanFilter (extended_kalman_filter.hpp).
+
+/// predict(process, u, dt): x = f(x, u, dt), F = df/dx, Q = noise(dt), P = F P F^T + Q.
+constexpr PredictCost ekf_predict(count_t n) noexcept {
+  PredictCost c;
+  c.covariance = kernel::propagate_covariance(n, true);
+  c.calls.f = 1;
+  c.calls.f_jacobian = 1;
+  c.calls.q = 1;
+  return c;
+}
+
+/// update(measurement, z): y = z - h(x), H = dh/dx, R = noise(), then the linear update.
+constexpr UpdateCost ekf_update(count_t n, count_t m, UpdateForm form = UpdateForm::joseph,
+                                Arithmetic a = Arithmetic::floating) noexcept {
+  UpdateCost c = linear_update(n, m, form, a);
+  c.innovation += sum(m, 1);
+  c.calls.h = 1;
+  c.calls.h_jacobian = 1;
+  c.calls.r = 1;
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Steady-state (constant-gain) filter.
+
+/// One step: x = F x + B u, then x = x + K (z - H x) with the gain fixed at set-up.
+constexpr StepCost steady_state_step(count_t n, count_t m, count_t p) noexcept {
+  StepCost c;
+  c.predict.state = product(n, n, 1);
+  if (p > 0) c.predict.state += product(n, p, 1) + sum(n, 1);
+  c.update.innovation = product(m, n, 1) + sum(m, 1);
+  c.update.state_correction = product(n, m, 1) + sum(n, 1);
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One predict + update of each filter, as the benchmark compares them.
+
+constexpr StepCost step(Filter f, count_t n, count_t m, count_t p,
+                        Arithmetic a = Arithmetic::floating) noexcept {
+  switch (f) {
+    case Filter::kf: return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::joseph, a)};
+    case Filter::kf_short:
+      return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::short_form, a)};
+    case Filter::kf_sequential:
+      return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::sequential_joseph, a)};
+    case Filter::steady_state: return steady_state_step(n, m, p);
+    case Filter::ekf: return StepCost{ekf_predict(n), ekf_update(n, m, UpdateForm::joseph, a)};
+    case Filter::ukf: return StepCost{ukf_predict(n, a), ukf_update(n, m, a)};
+    case Filter::hybrid: return StepCost{ukf_linear_predict(n, p), ukf_update(n, m, a)};
+  }
+  return StepCost{};
+}
+
+} // namespace complexity
+} // namespace microkf
