@@ -21,3 +21,6 @@ microkf_add_test(test_umbrella_header test_umbrella_header.cpp)
 
 # Consumption paths a user relies on (find_package after install, add_subdirectory, plain -I).
 add_subdirectory(consumers)
+
+# Filters (KF, EKF, steady state) against the FilterPy reference vectors and each other.
+microkf_add_test(test_kalman_filter_oracle test_kalman_filter_oracle.cpp)

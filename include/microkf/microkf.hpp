@@ -13,3 +13,7 @@
 // Operation counts of every filter step and MCU cost profiles (constexpr, no Eigen needed).
 #include "microkf/complexity.hpp"
 #include "microkf/mcu.hpp"
+
+#include "microkf/filter_options.hpp"
+#include "microkf/update_result.hpp"
+#include "microkf/kalman_filter.hpp"

@@ -1,0 +1,229 @@
+// The measurement update shared by the KalmanFilter and the ExtendedKalmanFilter.
+//
+// Given the prior (x, P), a (linearised) measurement matrix H, the noise R and the innovation
+// y = z - h(x), it computes the posterior into separate outputs, so the filters commit it only
+// when every check passed (a failed step leaves x and P bit-identical).
+#pragma once
+
+#include "microkf/detail/chi_square_gate.hpp"
+#include "microkf/detail/covariance_kernels.hpp"
+#include "microkf/detail/ldlt.hpp"
+#include "microkf/detail/log_likelihood.hpp"
+#include "microkf/detail/scalar_ops.hpp"
+#include "microkf/filter_options.hpp"
+#include "microkf/scalar/overflow_flag.hpp"
+#include "microkf/status.hpp"
+#include "microkf/update_result.hpp"
+
+#include <Eigen/Core>
+
+namespace microkf {
+namespace detail {
+
+/// Evaluates an expression whose saturation must not fail the step (the NIS of a huge outlier
+/// legitimately exceeds Q16.16's range; the gate then rejects it). The caller's flag survives.
+template <class F>
+auto without_overflow_flag(F&& f) noexcept {
+  const bool raised = overflow_flag();
+  auto v = f();
+  set_overflow_flag(raised);
+  return v;
+}
+
+template <class T, int N, int Mz>
+bool is_diagonal(const Eigen::Matrix<T, Mz, Mz>& R) noexcept {
+  for (Eigen::Index j = 0; j < Mz; ++j) {
+    for (Eigen::Index i = j + 1; i < Mz; ++i) {
+      if (!(R.coeff(i, j) == T(0)) || !(R.coeff(j, i) == T(0))) return false;
+    }
+  }
+  return true;
+}
+
+/// Everything the update computes, for the caller to commit.
+template <class T, int N, int Mz>
+struct LinearUpdateOutput {
+  Eigen::Matrix<T, N, 1> x;
+  Eigen::Matrix<T, N, N> P;
+};
+
+/// Batch update (Simon eqs. 5.19): S = H (P H^T) + R as FilterPy associates it, S = L D L^T,
+/// K = (P H^T) S^-1 by substitution (no inverse), x+ = x + K y, P+ by update_covariance.
+/// `gain`, if not null, receives K.
+template <class T, int N, int Mz>
+UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P,
+                                 const Eigen::Matrix<T, Mz, N>& H,
+                                 const Eigen::Matrix<T, Mz, Mz>& R,
+                                 const Eigen::Matrix<T, Mz, 1>& y, const FilterOptions& options,
+                                 const T& gate, LinearUpdateOutput<T, N, Mz>& out,
+                                 Eigen::Matrix<T, N, Mz>* gain) noexcept {
+  UpdateResult<T, Mz> r;
+  r.innovation = y;
+  r.log_likelihood = log_likelihood_not_computed<T>();
+  const Eigen::Matrix<T, N, Mz> U = P * H.transpose();
+  if (options.symmetrize) {
+    for (Eigen::Index j = 0; j < Mz; ++j) {
+      for (Eigen::Index i = j; i < Mz; ++i) {
+        T s = R.coeff(i, j);
+        for (Eigen::Index k = 0; k < N; ++k) s = s + H.coeff(i, k) * U.coeff(k, j);
+        r.S.coeffRef(i, j) = s;
+      }
+    }
+    mirror_lower(r.S);
+  } else {
+    r.S.noalias() = H * U;
+    r.S += R;
+  }
+  if (!all_finite(r.S)) {
+    r.status = Status::invalid_input;
+    return r;
+  }
+  Ldlt<T, Mz> f;
+  if (f.compute(r.S) != Status::ok) {
+    r.status = Status::not_positive_definite;
+    return r;
+  }
+  r.nis = without_overflow_flag([&] { return f.quadratic_form(y); });
+  if (options.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood<T, Mz>(f.d, r.nis);
+  if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
+    r.status = Status::rejected_by_gate;
+    return r;
+  }
+  Eigen::Matrix<T, Mz, N> Kt = U.transpose();
+  f.solve_in_place(Kt);  // S K^T = (P H^T)^T, i.e. K = P H^T S^-1 (S symmetric)
+  const Eigen::Matrix<T, N, Mz> K = Kt.transpose();
+  out.x = x;
+  out.x.noalias() += K * y;
+  update_covariance<T, N, Mz>(P, H, R, U, r.S, K, options, out.P);
+  if (gain != nullptr) *gain = K;
+  r.status = Status::ok;
+  return r;
+}
+
+/// Sequential update for a diagonal R (Simon sec. 6.1; PX4's scalar fusion): rows are fused
+/// one by one, each with one division and no factorisation. Row i uses the state and
+/// covariance after rows < i; its innovation is y_i - h_i (x^(i-1) - x_prior), which for a
+/// linear h equals z_i - h_i x^(i-1) and for the EKF keeps the linearisation at the prior,
+/// as the batch update does. The reported S, NIS and log-likelihood are the batch ones: the
+/// row variances s_i are the pivots D_i of S = L D L^T, and with c_ji = h_j P^(i-1) h_i^T
+/// (L D)_ji = c_ji, so S_jk = c_jk + sum_{i<k} c_ji c_ki / s_i and NIS = sum y'_i^2 / s_i.
+/// `gain` (if not null) receives K for Mz == 1 only (the batch K is never formed otherwise).
+template <class T, int N, int Mz>
+UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
+                                      const Eigen::Matrix<T, N, N>& P,
+                                      const Eigen::Matrix<T, Mz, N>& H,
+                                      const Eigen::Matrix<T, Mz, Mz>& R,
+                                      const Eigen::Matrix<T, Mz, 1>& y,
+                                      const FilterOptions& options, const T& gate,
+                                      LinearUpdateOutput<T, N, Mz>& out,
+                                      Eigen::Matrix<T, N, Mz>* gain) noexcept {
+  UpdateResult<T, Mz> r;
+  r.innovation = y;
+  r.log_likelihood = log_likelihood_not_computed<T>();
+  const bool joseph = options.covariance_form == CovarianceForm::joseph;
+  out.P = P;
+  Eigen::Matrix<T, N, 1> dx = Eigen::Matrix<T, N, 1>::Zero();
+  Eigen::Matrix<T, Mz, 1> pivots;
+  Eigen::Matrix<T, Mz, Mz> C;  // lower: C_ji = h_j P^(i-1) h_i^T (C_ii = s_i includes R_ii)
+  T nis = T(0);
+  bool nis_saturated = false;
+  for (Eigen::Index row = 0; row < Mz; ++row) {
+    Eigen::Matrix<T, N, 1> u;
+    for (Eigen::Index i = 0; i < N; ++i) {
+      T s = T(0);
+      for (Eigen::Index k = 0; k < N; ++k) s = s + out.P.coeff(i, k) * H.coeff(row, k);
+      u.coeffRef(i) = s;
+    }
+    T s = R.coeff(row, row);
+    for (Eigen::Index k = 0; k < N; ++k) s = s + H.coeff(row, k) * u.coeff(k);
+    if (!is_finite(s)) {
+      r.status = Status::invalid_input;
+      r.S.setZero();
+      return r;
+    }
+    if (!is_positive_pivot(s)) {
+      r.status = Status::not_positive_definite;
+      r.S.setZero();
+      return r;
+    }
+    pivots.coeffRef(row) = s;
+    C.coeffRef(row, row) = s;
+    for (Eigen::Index j = row + 1; j < Mz; ++j) {
+      T c = T(0);
+      for (Eigen::Index k = 0; k < N; ++k) c = c + H.coeff(j, k) * u.coeff(k);
+      C.coeffRef(j, row) = c;
+    }
+    T yr = y.coeff(row);
+    for (Eigen::Index k = 0; k < N; ++k) yr = yr - H.coeff(row, k) * dx.coeff(k);
+    const PivotDivider<T> div(s);
+    Eigen::Matrix<T, N, 1> k;
+    for (Eigen::Index i = 0; i < N; ++i) k.coeffRef(i) = div(u.coeff(i));
+    {
+      const bool raised = overflow_flag();
+      clear_overflow_flag();
+      nis = nis + yr * div(yr);
+      nis_saturated = nis_saturated || overflow_flag();
+      set_overflow_flag(raised);
+    }
+    for (Eigen::Index i = 0; i < N; ++i) dx.coeffRef(i) = dx.coeff(i) + k.coeff(i) * yr;
+    update_covariance_row<T, N>(u, s, k, joseph, out.P);
+    if constexpr (Mz == 1) {
+      if (gain != nullptr) gain->col(0) = k;
+    }
+  }
+  (void)nis_saturated;
+  if constexpr (Mz != 1) {
+    if (gain != nullptr) gain->setZero();
+  }
+  // S = L D L^T from the row quantities (exact; see above).
+  for (Eigen::Index kk = 0; kk < Mz; ++kk) {
+    for (Eigen::Index j = kk; j < Mz; ++j) {
+      T s = C.coeff(j, kk);
+      for (Eigen::Index i = 0; i < kk; ++i) {
+        const PivotDivider<T> div(pivots.coeff(i));
+        s = s + C.coeff(j, i) * div(C.coeff(kk, i));
+      }
+      r.S.coeffRef(j, kk) = s;
+    }
+  }
+  mirror_lower(r.S);
+  r.nis = nis;
+  if (options.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood<T, Mz>(pivots, nis);
+  if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
+    r.status = Status::rejected_by_gate;
+    return r;
+  }
+  out.x = x + dx;
+  r.status = Status::ok;
+  return r;
+}
+
+/// Chooses the update path and applies the checks every filter shares. On Status::ok the
+/// posterior is in `out`; the caller commits it.
+template <class T, int N, int Mz>
+UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P,
+                                  const Eigen::Matrix<T, Mz, N>& H,
+                                  const Eigen::Matrix<T, Mz, Mz>& R,
+                                  const Eigen::Matrix<T, Mz, 1>& y, const FilterOptions& options,
+                                  const T& gate, LinearUpdateOutput<T, N, Mz>& out,
+                                  Eigen::Matrix<T, N, Mz>* gain) noexcept {
+  OverflowScope scope;
+  const bool sequential =
+      options.symmetrize && (Mz == 1 || (options.sequential_update && is_diagonal<T, N, Mz>(R)));
+  UpdateResult<T, Mz> r = sequential
+                              ? sequential_update<T, N, Mz>(x, P, H, R, y, options, gate, out, gain)
+                              : batch_update<T, N, Mz>(x, P, H, R, y, options, gate, out, gain);
+  if (r.status == Status::ok) {
+    if (scope.saturated()) {
+      r.status = Status::saturated;
+    } else if (!all_finite(out.x) || !all_finite(out.P)) {
+      r.status = Status::invalid_input;
+    }
+  } else if (r.status == Status::rejected_by_gate && scope.saturated()) {
+    r.status = Status::saturated;  // S itself did not fit: the gate decision is meaningless
+  }
+  return r;
+}
+
+} // namespace detail
+} // namespace microkf

@@ -1,0 +1,72 @@
+// Small scalar helpers the filter kernels share: division by a pivot, finiteness checks.
+#pragma once
+
+#include "microkf/scalar/traits.hpp"
+
+#include <Eigen/Core>
+
+namespace microkf {
+namespace detail {
+
+/// Divides many values by one pivot d.
+///
+/// Floating point: one reciprocal, then multiplies (one division per pivot, as FilterPy's
+/// K = P H^T inv(S) does for a scalar S). Fixed point: a true division per value, because the
+/// reciprocal of a pivot below 1 does not fit Q1.31 and the reciprocal of a large pivot keeps
+/// too few significant bits in Q16.16.
+template <class T>
+class PivotDivider {
+public:
+  explicit PivotDivider(const T& d) noexcept : value_(is_fixed_point_v<T> ? d : T(1) / d) {}
+  T operator()(const T& x) const noexcept {
+    if constexpr (is_fixed_point_v<T>) {
+      return x / value_;
+    } else {
+      return x * value_;
+    }
+  }
+
+private:
+  T value_;
+};
+
+/// True when every coefficient is finite (NaN and infinity are invalid input). Always true on
+/// fixed point, which has neither.
+template <class Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& a) noexcept {
+  using T = typename Derived::Scalar;
+  if constexpr (is_fixed_point_v<T>) {
+    (void)a;
+    return true;
+  } else {
+    for (Eigen::Index j = 0; j < a.cols(); ++j) {
+      for (Eigen::Index i = 0; i < a.rows(); ++i) {
+        if (!ScalarTraits<T>::is_finite(a.coeff(i, j))) return false;
+      }
+    }
+    return true;
+  }
+}
+
+template <class T>
+bool is_finite(const T& v) noexcept {
+  return ScalarTraits<T>::is_finite(v);
+}
+
+/// A strictly positive pivot. `!(d > 0)` also rejects NaN.
+template <class T>
+bool is_positive_pivot(const T& d) noexcept {
+  if (!(d > T(0))) return false;
+  return ScalarTraits<T>::is_finite(d);
+}
+
+/// Mirrors the lower triangle of a square matrix into the upper one.
+template <class Derived>
+void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {
+  for (Eigen::Index j = 1; j < a.cols(); ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) a.coeffRef(i, j) = a.coeff(j, i);
+  }
+}
+
+} // namespace detail
+} // namespace microkf
