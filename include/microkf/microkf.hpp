@@ -9,6 +9,12 @@
 
 #include "microkf/scalar/overflow_flag.hpp"
 #include "microkf/scalar/traits.hpp"
+// Scalars: Fixed<I, F> (q16_16, q1_31), Counted<T>, their math, and their Eigen glue.
+#include "microkf/scalar/fixed.hpp"
+#include "microkf/scalar/fixed_trig.hpp"
+#include "microkf/scalar/counted.hpp"
+#include "microkf/scalar/math.hpp"
+#include "microkf/scalar/eigen.hpp"
 
 // Operation counts of every filter step and MCU cost profiles (constexpr, no Eigen needed).
 #include "microkf/complexity.hpp"
