@@ -24,3 +24,11 @@ add_subdirectory(consumers)
 
 # Filters (KF, EKF, steady state) against the FilterPy reference vectors and each other.
 microkf_add_test(test_kalman_filter_oracle test_kalman_filter_oracle.cpp)
+
+# Unscented filter against FilterPy (double), on every scalar, and the hybrid filter.
+# -ffp-contract=off: FilterPy's numbers are separate IEEE multiplies and adds; an FMA target
+# would otherwise fuse them and move the last bits of the bit-exact comparison.
+microkf_add_test(test_unscented_kalman_filter test_unscented_kalman_filter.cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(test_unscented_kalman_filter PRIVATE -ffp-contract=off)
+endif()

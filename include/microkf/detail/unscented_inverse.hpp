@@ -1,0 +1,125 @@
+// The inverse of the innovation covariance S, as FilterPy's UKF forms it (numpy.linalg.inv),
+// and the positive-definiteness test that guards it.
+//
+// numpy.linalg.inv(S) solves S X = I with LAPACK dgesv: dgetrf (recursive dgetrf2 for small
+// sizes) then dgetrs. dgetrf2's recursion performs, element for element, the same operations as
+// right-looking Gaussian elimination with partial pivoting:
+//   pivot = first row of maximal |a_ik| (idamax), rows swapped whole;
+//   multipliers l_ik = a_ik * (1 / a_kk) (dscal by the reciprocal, when |a_kk| >= the smallest
+//   normal number; a division otherwise);
+//   a_ij -= l_ik u_kj for k = 0, 1, ... in order (dtrsm and dgemm both subtract one product at a time).
+// dgetrs then permutes the identity and runs forward (unit L) and back (U, dividing by u_kk)
+// substitution, skipping zero right-hand entries exactly as dtrsm does. Doing the same here makes
+// K = Pxz S^-1 bit-identical to FilterPy's on double.
+//
+// On fixed point the multiplier is a true division (a reciprocal of a large pivot keeps too few
+// fraction bits), which changes nothing for double.
+#pragma once
+
+#include "microkf/scalar/traits.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+namespace microkf {
+namespace detail {
+
+template <class T>
+T magnitude(const T& v) noexcept {
+  return v < T(0) ? -v : v;
+}
+
+/// inv(a) in LAPACK dgesv order. False when a pivot is exactly zero (LAPACK's INFO > 0, numpy's
+/// "Singular matrix"); `inv` is then unspecified.
+template <class T, int M>
+bool inverse_lapack_order(const Eigen::Matrix<T, M, M>& a, Eigen::Matrix<T, M, M>& inv) noexcept {
+  Eigen::Matrix<T, M, M> lu = a;
+  int pivot[M];
+  for (int k = 0; k < M; ++k) {
+    int p = k;
+    T largest = magnitude(lu(k, k));
+    for (int i = k + 1; i < M; ++i) {
+      const T v = magnitude(lu(i, k));
+      if (v > largest) {
+        largest = v;
+        p = i;
+      }
+    }
+    pivot[k] = p;
+    if (lu(p, k) == T(0)) return false;
+    if (p != k)
+      for (int j = 0; j < M; ++j) {
+        const T t = lu(k, j);
+        lu(k, j) = lu(p, j);
+        lu(p, j) = t;
+      }
+    if (k + 1 < M) {
+      if constexpr (is_floating_point_v<T>) {
+        using U = typename ScalarTraits<T>::underlying;
+        if (largest >= T((std::numeric_limits<U>::min)())) {
+          const T r = T(1) / lu(k, k);
+          for (int i = k + 1; i < M; ++i) lu(i, k) = lu(i, k) * r;
+        } else {
+          for (int i = k + 1; i < M; ++i) lu(i, k) = lu(i, k) / lu(k, k);
+        }
+      } else {
+        for (int i = k + 1; i < M; ++i) lu(i, k) = lu(i, k) / lu(k, k);
+      }
+      for (int j = k + 1; j < M; ++j)
+        for (int i = k + 1; i < M; ++i) lu(i, j) = lu(i, j) - lu(i, k) * lu(k, j);
+    }
+  }
+  // dgetrs on B = P I.
+  inv.setIdentity();
+  for (int k = 0; k < M; ++k)
+    if (pivot[k] != k)
+      for (int j = 0; j < M; ++j) {
+        const T t = inv(k, j);
+        inv(k, j) = inv(pivot[k], j);
+        inv(pivot[k], j) = t;
+      }
+  for (int j = 0; j < M; ++j) {
+    for (int k = 0; k < M; ++k) {
+      if (inv(k, j) == T(0)) continue;
+      for (int i = k + 1; i < M; ++i) inv(i, j) = inv(i, j) - inv(k, j) * lu(i, k);
+    }
+    for (int k = M - 1; k >= 0; --k) {
+      if (inv(k, j) == T(0)) continue;
+      inv(k, j) = inv(k, j) / lu(k, k);
+      for (int i = 0; i < k; ++i) inv(i, j) = inv(i, j) - inv(k, j) * lu(i, k);
+    }
+  }
+  return true;
+}
+
+/// Positive-definiteness of the symmetric matrix read from the lower triangle of `s`, by
+/// symmetric elimination without square roots (the pivots d_k of S = L D L^T). S must be
+/// positive definite for the NIS and the likelihood to mean anything, and an LU inverse alone
+/// does not check it. On success, `log_det` receives sum ln d_k = ln det S when `want_log_det`
+/// (floating types only).
+template <class T, int M>
+bool positive_definite_ldlt(const Eigen::Matrix<T, M, M>& s, bool want_log_det,
+                            double& log_det) noexcept {
+  Eigen::Matrix<T, M, M> w = s;
+  log_det = 0.0;
+  for (int k = 0; k < M; ++k) {
+    const T d = w(k, k);
+    if (!(d > T(0))) return false;  // also false for NaN
+    if constexpr (is_floating_point_v<T>) {
+      if (want_log_det) log_det += std::log(to_double(d));
+    } else {
+      (void)want_log_det;
+    }
+    for (int i = k + 1; i < M; ++i) {
+      const T l = w(i, k) / d;
+      for (int j = k + 1; j <= i; ++j) w(i, j) = w(i, j) - l * w(j, k);
+    }
+  }
+  return true;
+}
+
+} // namespace detail
+} // namespace microkf

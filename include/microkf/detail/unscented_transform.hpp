@@ -1,0 +1,91 @@
+// The unscented transform's kernels: drawing sigma points, and the weighted mean, covariance and
+// cross-covariance of transformed points (Julier & Uhlmann 1997; van der Merwe 2004, eqs.
+// 3.88-3.94 / Algorithm 6).
+//
+// Points are stored one per column (N x (2N + 1)), so column i is sigma point i.
+//
+// Every sum runs sequentially over the sigma points in sigma order, with the products grouped
+// the way FilterPy (numpy on reference BLAS) groups them:
+//   mean        x_j    = sum_i Wm_i chi_ji                         (np.dot(Wm, sigmas): dgemv)
+//   covariance  P_jk   = sum_i Y_ji (Wc_i Y_ki) + Q_jk,  Y = chi - x (y.T @ (diag(Wc) @ y))
+//   cross       Pxz_jk = sum_i Wc_i (dX_ji dZ_ki)                  (Pxz += Wc[i] * outer(dx, dz))
+// With no fused multiply-add (compile with -ffp-contract=off where the target has FMA) this
+// reproduces FilterPy bit for bit on double. The order is also the natural one for any scalar.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace microkf {
+namespace detail {
+
+/// chi_0 = x, chi_{1+k} = x + U(k, :), chi_{1+N+k} = x - U(k, :), where U is the upper
+/// Cholesky factor of (n + lambda) P (U's rows are the columns of the lower factor).
+/// FilterPy forms chi_{1+k} as x - (-U[k]), which is the same IEEE operation.
+template <class T, int N>
+void draw_sigma_points(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& u,
+                       Eigen::Matrix<T, N, 2 * N + 1>& sigmas) noexcept {
+  for (int j = 0; j < N; ++j) sigmas(j, 0) = x(j);
+  for (int k = 0; k < N; ++k) {
+    for (int j = 0; j < N; ++j) {
+      // U is upper triangular: below its diagonal the offset is exactly zero (x + 0 == x).
+      sigmas(j, 1 + k) = j < k ? x(j) : x(j) + u(k, j);
+      sigmas(j, 1 + N + k) = j < k ? x(j) : x(j) - u(k, j);
+    }
+  }
+}
+
+/// mean_j = sum_i w_i points(j, i), summed in sigma order.
+template <class T, int R, int C>
+void weighted_mean(const Eigen::Matrix<T, R, C>& points, const Eigen::Matrix<T, C, 1>& w,
+                   Eigen::Matrix<T, R, 1>& mean) noexcept {
+  for (int j = 0; j < R; ++j) {
+    T acc = w(0) * points(j, 0);
+    for (int i = 1; i < C; ++i) acc = acc + w(i) * points(j, i);
+    mean(j) = acc;
+  }
+}
+
+/// residuals(j, i) = points(j, i) - mean(j) (plain subtraction: no angle wrapping).
+template <class T, int R, int C>
+void residuals(const Eigen::Matrix<T, R, C>& points, const Eigen::Matrix<T, R, 1>& mean,
+               Eigen::Matrix<T, R, C>& res) noexcept {
+  for (int i = 0; i < C; ++i)
+    for (int j = 0; j < R; ++j) res(j, i) = points(j, i) - mean(j);
+}
+
+/// cov = sum_i Y(:, i) Wc_i Y(:, i)^T + noise with Y the residuals, as P_jk = sum_i Y_ji (Wc_i
+/// Y_ki) + noise_jk. With `symmetric`, only j >= k is formed (reading noise's lower triangle)
+/// and mirrored: half the work, and an exactly symmetric result.
+template <class T, int R, int C>
+void weighted_covariance(const Eigen::Matrix<T, R, C>& y, const Eigen::Matrix<T, C, 1>& wc,
+                         const Eigen::Matrix<T, R, R>& noise, bool symmetric,
+                         Eigen::Matrix<T, R, R>& cov) noexcept {
+  Eigen::Matrix<T, R, C> wy;  // Wc_i Y_ki
+  for (int i = 0; i < C; ++i)
+    for (int k = 0; k < R; ++k) wy(k, i) = wc(i) * y(k, i);
+  for (int k = 0; k < R; ++k) {
+    for (int j = symmetric ? k : 0; j < R; ++j) {
+      T acc = y(j, 0) * wy(k, 0);
+      for (int i = 1; i < C; ++i) acc = acc + y(j, i) * wy(k, i);
+      cov(j, k) = acc + noise(j, k);
+      if (symmetric) cov(k, j) = cov(j, k);
+    }
+  }
+}
+
+/// Pxz_jk = sum_i Wc_i (dx_ji dz_ki).
+template <class T, int N, int R, int C>
+void weighted_cross_covariance(const Eigen::Matrix<T, N, C>& dx, const Eigen::Matrix<T, R, C>& dz,
+                               const Eigen::Matrix<T, C, 1>& wc,
+                               Eigen::Matrix<T, N, R>& pxz) noexcept {
+  for (int k = 0; k < R; ++k) {
+    for (int j = 0; j < N; ++j) {
+      T acc = wc(0) * (dx(j, 0) * dz(k, 0));
+      for (int i = 1; i < C; ++i) acc = acc + wc(i) * (dx(j, i) * dz(k, i));
+      pxz(j, k) = acc;
+    }
+  }
+}
+
+} // namespace detail
+} // namespace microkf
