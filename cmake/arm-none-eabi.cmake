@@ -57,6 +57,9 @@ set(CMAKE_EXE_LINKER_FLAGS_INIT
 set(CMAKE_CXX_LINK_EXECUTABLE
     "\"${MICROKF_ARM_GCC}\" <FLAGS> <CMAKE_CXX_LINK_FLAGS> <LINK_FLAGS> <OBJECTS> -o <TARGET> <LINK_LIBRARIES>")
 
+# g++ would also have added libm; the C driver needs it spelled out (newlib's sinf, atan2f...).
+set(CMAKE_CXX_STANDARD_LIBRARIES_INIT "-lm")
+
 set(CMAKE_EXECUTABLE_SUFFIX_CXX ".elf")
 set(CMAKE_EXECUTABLE_SUFFIX_C ".elf")
 

@@ -22,11 +22,25 @@ function(microkf_stm32l053_variant name source)
     SOURCES main.cpp format.cpp ${source} $<TARGET_OBJECTS:microkf_stm32l053_board>
     LIBRARIES microkf::microkf
     DEFINITIONS ${ARGN})
-  target_include_directories(microkf_stm32l053_${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  set_property(GLOBAL APPEND PROPERTY MICROKF_FIRMWARE_VARIANTS microkf_stm32l053_${name})
+  target_include_directories(microkf_stm32l053_${name} PRIVATE
+    "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/examples")
+  # The main loop never reads the raw state; keep it for the emulator's bit-for-bit check.
+  target_link_options(microkf_stm32l053_${name} PRIVATE "-Wl,--undefined=microkf_fw_state_words")
+  # Manifest entry for the emulator harness, which builds the same variant for the host and
+  # compares outputs: sources, definitions and include directories of this ELF.
+  set(_defs "")
+  foreach(_d IN LISTS ARGN)
+    string(APPEND _defs "\"${_d}\", ")
+  endforeach()
+  set_property(GLOBAL APPEND_STRING PROPERTY MICROKF_FIRMWARE_MANIFEST
+    "  \"${name}\": {\"sources\": [\"${CMAKE_CURRENT_SOURCE_DIR}/${source}\", \"${CMAKE_CURRENT_SOURCE_DIR}/format.cpp\"], \"definitions\": [${_defs}\"\"], \"includes\": [\"${CMAKE_CURRENT_SOURCE_DIR}\", \"${PROJECT_SOURCE_DIR}/examples\", \"${PROJECT_SOURCE_DIR}/include\"], \"system_includes\": [\"$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,\", \">\"]},\n")
 endfunction()
 
 microkf_stm32l053_variant(integrator_float variant_integrator_float.cpp)
+
+get_property(_manifest GLOBAL PROPERTY MICROKF_FIRMWARE_MANIFEST)
+file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/microkf_firmware_variants.json"
+  CONTENT "{\n${_manifest}  \"\": {}\n}\n")
 
 # Proof that the heap guard works: these two targets must FAIL to build
 # (check_heap_guard.sh builds them and expects the failure). Not part of `all`.

@@ -14,6 +14,9 @@
 
 #include "lsm6ds3.hpp"
 
+/// Capacity the caller of microkf_fw_state_words provides.
+constexpr std::uint32_t microkf_fw_max_state_words = 8;
+
 extern "C" {
 
 /// Estimate in printable integer units.
@@ -30,5 +33,9 @@ void microkf_fw_reset();
 void microkf_fw_load(const lsm6ds3::RawSample* raw);
 void microkf_fw_step();
 void microkf_fw_read(MicrokfFwEstimate* out);
+/// Raw bit patterns of the filter's state and covariance (float bits or fixed-point raw words),
+/// at most microkf_fw_max_state_words; returns how many were written. The emulator compares
+/// them with a host build of the same variant, bit for bit.
+std::uint32_t microkf_fw_state_words(std::uint32_t* out);
 
 }

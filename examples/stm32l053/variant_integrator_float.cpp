@@ -2,6 +2,7 @@
 // (no bias estimate, no accelerometer). It exercises the firmware seam, soft float and the
 // emulator without depending on the filter headers.
 #include <cstdint>
+#include <cstring>
 
 #include "filter_port.hpp"
 
@@ -22,4 +23,8 @@ extern "C" void microkf_fw_read(MicrokfFwEstimate* out) {
   out->angle_mdeg = static_cast<std::int32_t>(angle_mdeg);
   out->bias_mdps = 0;
   out->status = 0;
+}
+extern "C" std::uint32_t microkf_fw_state_words(std::uint32_t* out) {
+  std::memcpy(out, &angle_mdeg, sizeof angle_mdeg);
+  return 1;
 }

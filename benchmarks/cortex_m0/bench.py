@@ -1,0 +1,498 @@
+#!/usr/bin/python3
+"""Emulated Cortex-M0+ benchmark of the microkf firmware (run with Debian's /usr/bin/python3,
+which has python3-unicorn, python3-capstone and python3-pyelftools).
+
+  bench.py ops  <ops.elf> --out DIR
+      cycles of single operations (soft float, newlib libm, microkf fixed point)
+  bench.py step <variant.elf>... --samples S.csv --out DIR [--host-dir D] [--measure-every K]
+      the firmware's filter step called on every recorded sample; instructions, estimated
+      cycles, stack, sizes; raw filter state compared with the host build, bit for bit
+  bench.py fil  <variant.elf>... --samples S.csv --out DIR [--host-dir D]
+      firmware in the loop: the unchanged image from reset, IMU on I2C and USART2 emulated;
+      its UART text compared with the host build
+  bench.py samples <broad.csv> --out S.csv [--duration SEC] [--gyro-bias-dps B]
+      recorded BROAD data converted to the IMU's raw LSB at 26 Hz
+
+Cycles are "estimated cycles (M0+ timing table)" at 0 wait states, with a 1-wait-state bound
+beside them (see m0emu.py); instruction counts are exact for the emulated code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import random
+import struct
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import imu_samples  # noqa: E402
+from devices import Board  # noqa: E402
+from m0emu import RAM_BASE, RAM_SIZE, Counts, EmulationError, Firmware, M0Emulator  # noqa: E402
+
+CLOCK_HZ = 32e6
+RATE_HZ = 26.0
+PAPER_CYCLES = 37760          # Valade et al. 2017: 1.18 ms per step at 32 MHz
+GOALS = {                      # issue 7: per-step cycles and flash by scalar; RAM for all
+    "q16_16": {"cycles": 1900, "flash": 8 * 1024},
+    "float": {"cycles": 7500, "flash": 16 * 1024},
+}
+RAM_GOAL = 1024
+
+
+def f2u(x: float) -> int:
+    return struct.unpack("<I", struct.pack("<f", x))[0]
+
+
+def u2f(u: int) -> float:
+    return struct.unpack("<f", struct.pack("<I", u & 0xFFFFFFFF))[0]
+
+
+def q_raw(x: float, frac_bits: int) -> int:
+    raw = int(round(x * (1 << frac_bits)))
+    return max(-(1 << 31), min((1 << 31) - 1, raw)) & 0xFFFFFFFF
+
+
+# --------------------------------------------------------------------------------------------
+# Single operations
+
+def _log_uniform(rng, lo, hi):
+    import math
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def _signed(rng, lo, hi):
+    return _log_uniform(rng, lo, hi) * rng.choice((-1.0, 1.0))
+
+
+def op_table():
+    """(scalar, operation, symbol, operand generator, profile class). Operands are drawn from a
+    fixed-seed generator so that every run measures the same inputs."""
+    import math
+    F16, F31 = 16, 31
+    table = [
+        ("float", "add", "cm0_op_fadd", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), "add"),
+        ("float", "sub", "cm0_op_fsub", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), None),
+        ("float", "mul", "cm0_op_fmul", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), "mul"),
+        ("float", "div", "cm0_op_fdiv", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), "div"),
+        ("float", "compare", "cm0_op_fcmp", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), None),
+        ("float", "int_to_float", "cm0_op_i2f", lambda r: (r.randint(-10**6, 10**6) & 0xFFFFFFFF, 0), None),
+        ("float", "float_to_int", "cm0_op_f2i", lambda r: (f2u(_signed(r, 1e-1, 1e4)), 0), None),
+        ("float", "sqrt", "cm0_op_sqrtf", lambda r: (f2u(_log_uniform(r, 1e-3, 1e3)), 0), "sqrt"),
+        ("float", "sin", "cm0_op_sinf", lambda r: (f2u(r.uniform(-math.pi, math.pi)), 0), None),
+        ("float", "cos", "cm0_op_cosf", lambda r: (f2u(r.uniform(-math.pi, math.pi)), 0), None),
+        ("float", "atan2", "cm0_op_atan2f", lambda r: (f2u(r.uniform(-1, 1)), f2u(r.uniform(-1, 1))), None),
+        ("q16_16", "add", "cm0_op_q16_add", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-100, 100), F16)), "add"),
+        ("q16_16", "mul", "cm0_op_q16_mul", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-100, 100), F16)), "mul"),
+        ("q16_16", "div", "cm0_op_q16_div", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(_signed(r, 0.5, 100), F16)), "div"),
+        ("q16_16", "sqrt", "cm0_op_q16_sqrt", lambda r: (q_raw(r.uniform(0, 1000), F16), 0), "sqrt"),
+        ("q16_16", "reciprocal", "cm0_op_q16_reciprocal", lambda r: (q_raw(_signed(r, 0.5, 100), F16), 0), None),
+        ("q16_16", "sin", "cm0_op_q16_sin", lambda r: (q_raw(r.uniform(-math.pi, math.pi), F16), 0), None),
+        ("q16_16", "atan2", "cm0_op_q16_atan2", lambda r: (q_raw(r.uniform(-10, 10), F16), q_raw(r.uniform(-10, 10), F16)), None),
+        ("q1_31", "add", "cm0_op_q31_add", lambda r: (q_raw(r.uniform(-0.5, 0.5), F31), q_raw(r.uniform(-0.5, 0.5), F31)), "add"),
+        ("q1_31", "mul", "cm0_op_q31_mul", lambda r: (q_raw(r.uniform(-1, 1), F31), q_raw(r.uniform(-1, 1), F31)), "mul"),
+        ("q1_31", "div", "cm0_op_q31_div", lambda r: _q31_div_operands(r), "div"),
+        ("q1_31", "sqrt", "cm0_op_q31_sqrt", lambda r: (q_raw(r.uniform(0, 1), F31), 0), "sqrt"),
+        ("q1_31", "sin", "cm0_op_q31_sin", lambda r: (q_raw(r.uniform(-1, 1), F31), 0), None),
+        ("q1_31", "atan2", "cm0_op_q31_atan2", lambda r: (q_raw(r.uniform(-1, 1), F31), q_raw(r.uniform(-1, 1), F31)), None),
+    ]
+    return table
+
+
+def _q31_div_operands(rng):
+    b = _signed(rng, 0.05, 0.99)
+    a = rng.uniform(-1, 1) * abs(b) * 0.99      # |a| < |b| so the quotient fits in [-1, 1)
+    return q_raw(a, 31), q_raw(b, 31)
+
+
+def _float_reference(op, a, b):
+    """Correctly rounded float32 result of the basic IEEE operations (numpy on the host), to
+    check that the emulated calls compute what they claim; None where there is no exact one."""
+    import numpy as np
+    x = np.frombuffer(struct.pack("<I", a), dtype=np.float32)[0]
+    y = np.frombuffer(struct.pack("<I", b), dtype=np.float32)[0]
+    with np.errstate(all="ignore"):
+        r = {"add": x + y, "sub": x - y, "mul": x * y, "div": x / y,
+             "sqrt": np.sqrt(x)}.get(op)
+    if r is None:
+        return None
+    return struct.unpack("<I", np.float32(r).tobytes())[0]
+
+
+def run_ops(args):
+    fw = Firmware.load(args.elf)
+    emu = M0Emulator(fw)
+    emu.run_reset("main")
+    sp = emu.reg("sp")
+    _, nop = emu.call("cm0_op_nop", 1, 2)
+    rows = []
+    for scalar, op, symbol, gen, profile_class in op_table():
+        if symbol not in fw.symbols:
+            print(f"  (skipped {scalar} {op}: {symbol} not in the ELF)")
+            continue
+        rng = random.Random(f"{symbol}-{args.seed}")
+        cycles, cycles_1ws, instructions = [], [], []
+        for _ in range(args.count):
+            a, b = gen(rng)
+            emu.uc.reg_write(emu_sp_reg(), sp)
+            result, c = emu.call(symbol, a, b)
+            if scalar == "float":
+                want = _float_reference(op, a, b)
+                if want is not None and want != result:
+                    raise EmulationError(f"{symbol}({a:#x}, {b:#x}) returned {result:#x}, "
+                                         f"IEEE float32 gives {want:#x}")
+            net = c - nop
+            cycles.append(net.cycles)
+            cycles_1ws.append(net.cycles_1ws)
+            instructions.append(net.instructions)
+        n = len(cycles)
+        rows.append({
+            "scalar": scalar, "op": op, "symbol": symbol, "samples": n,
+            "instructions_mean": round(sum(instructions) / n, 1),
+            "cycles_mean": round(sum(cycles) / n, 1), "cycles_min": min(cycles),
+            "cycles_max": max(cycles), "cycles_1ws_mean": round(sum(cycles_1ws) / n, 1),
+            "profile_class": profile_class,
+        })
+    os.makedirs(args.out, exist_ok=True)
+    write_csv(os.path.join(args.out, "ops.csv"), rows)
+    profile = {}
+    for r in rows:
+        if r["profile_class"]:
+            profile.setdefault(r["scalar"], {})[r["profile_class"]] = r["cycles_mean"]
+    with open(os.path.join(args.out, "ops.json"), "w") as f:
+        json.dump({"target": "STM32L053 (emulated Cortex-M0+)", "clock_hz": CLOCK_HZ,
+                   "units": "estimated cycles per call (M0+ timing table, 0 wait states), "
+                            "minus the empty function's return; mean over fixed random operands",
+                   "baseline_call": vars(nop), "profile": profile, "ops": rows}, f, indent=2)
+    lines = ["| scalar | operation | instructions | cycles (mean) | min | max | 1 WS bound |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(f"| {r['scalar']} | {r['op']} | {r['instructions_mean']:.0f} | "
+                     f"{r['cycles_mean']:.0f} | {r['cycles_min']} | {r['cycles_max']} | "
+                     f"{r['cycles_1ws_mean']:.0f} |")
+    with open(os.path.join(args.out, "ops.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+def emu_sp_reg():
+    from unicorn import arm_const
+    return arm_const.UC_ARM_REG_SP
+
+
+# --------------------------------------------------------------------------------------------
+# Variants: manifest written by the cross build, host reference builds
+
+def variant_name(elf: str) -> str:
+    base = os.path.basename(elf)
+    prefix = "microkf_stm32l053_"
+    return base[len(prefix):-4] if base.startswith(prefix) else base[:-4]
+
+
+def load_manifest(elf: str) -> dict | None:
+    path = os.path.join(os.path.dirname(elf), "microkf_firmware_variants.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        manifest = json.load(f)
+    return manifest.get(variant_name(elf))
+
+
+def build_host_reference(elf: str, host_dir: str, cxx: str) -> str | None:
+    """Compiles the variant's sources for the host with host_reference.cpp; returns the
+    program path (None if the manifest is missing)."""
+    m = load_manifest(elf)
+    if m is None:
+        return None
+    os.makedirs(host_dir, exist_ok=True)
+    exe = os.path.join(host_dir, f"host_{variant_name(elf)}")
+    here = os.path.dirname(os.path.abspath(__file__))
+    cmd = [cxx, "-std=c++17", "-O2", "-ffp-contract=off", "-fno-exceptions", "-fno-rtti",
+           "-DNDEBUG", "-DEIGEN_DONT_VECTORIZE", "-DMICROKF_HOST_REFERENCE"]
+    cmd += [f"-D{d}" for d in m["definitions"] if d]
+    cmd += [f"-I{i}" for i in m["includes"] if i]
+    cmd += [f"-isystem{i}" for i in m["system_includes"] if i]
+    cmd += m["sources"] + [os.path.join(here, "host_reference.cpp"), "-o", exe]
+    subprocess.run(cmd, check=True)
+    return exe
+
+
+def host_output(exe: str, samples_path: str, mode: str) -> str:
+    return subprocess.run([exe, samples_path, mode], check=True,
+                          capture_output=True).stdout.decode("ascii")
+
+
+# --------------------------------------------------------------------------------------------
+# Filter step on recorded inputs
+
+RAW_SIZE = 12
+ESTIMATE_SIZE = 12
+
+
+class StepRunner:
+    """The firmware after its reset code, with the filter seam called directly."""
+
+    def __init__(self, elf: str):
+        self.fw = Firmware.load(elf)
+        self.emu = M0Emulator(self.fw)
+        self.emu.run_reset("main")
+        # Calls run on a fresh frame below main's; the buffers sit above that frame.
+        top = self.emu.reg("sp") & ~7
+        self.buffers = top - 128
+        self.call_sp = self.buffers - 8
+        self.stack_low = self.fw.symbols.get("__bss_end", (RAM_BASE, 0))[0]
+        self.call("microkf_fw_reset")
+
+    def call(self, symbol, *args, measure_stack=False):
+        self.emu.uc.reg_write(emu_sp_reg(), self.call_sp)
+        if measure_stack:
+            self.emu.paint_stack(self.stack_low, self.call_sp)
+        r0, counts = self.emu.call(symbol, *args)
+        used = self.emu.stack_used(self.stack_low, self.call_sp) if measure_stack else 0
+        return r0, counts, used
+
+    def sample(self, raw):
+        self.emu.write(self.buffers, struct.pack("<6h", *raw))
+        _, load, stack_load = self.call("microkf_fw_load", self.buffers, measure_stack=True)
+        _, step, stack_step = self.call("microkf_fw_step", measure_stack=True)
+        out = self.buffers + 16
+        _, read, _ = self.call("microkf_fw_read", out)
+        estimate = struct.unpack("<3i", self.emu.read(out, ESTIMATE_SIZE))
+        words_at = self.buffers + 32
+        n, _, _ = self.call("microkf_fw_state_words", words_at)
+        words = struct.unpack(f"<{n}I", self.emu.read(words_at, 4 * n))
+        return {"load": load, "step": step, "read": read, "stack": max(stack_load, stack_step),
+                "estimate": estimate, "state": words}
+
+
+def run_step(args):
+    samples = imu_samples.read(args.samples)
+    if args.max_samples:
+        samples = samples[:args.max_samples]
+    os.makedirs(args.out, exist_ok=True)
+    results, failures = [], []
+    for elf in args.elf:
+        name = variant_name(elf)
+        t0 = time.time()
+        expected = None
+        if args.host_dir:
+            exe = build_host_reference(elf, args.host_dir, args.cxx)
+            if exe:
+                expected = host_output(exe, args.samples, "state").splitlines()[:len(samples)]
+        runner = StepRunner(elf)
+        steps, loads, stack, mismatches, first_mismatch = [], [], 0, 0, None
+        for i, raw in enumerate(samples):
+            r = runner.sample(raw)
+            steps.append(r["step"])
+            loads.append(r["load"])
+            stack = max(stack, r["stack"])
+            if expected is not None:
+                got = " ".join(f"{w:08x}" for w in r["state"])
+                if i >= len(expected) or got != expected[i]:
+                    mismatches += 1
+                    if first_mismatch is None:
+                        first_mismatch = (i, got, expected[i] if i < len(expected) else None)
+        # Determinism: a fresh emulator on the first samples must give identical counts.
+        again = StepRunner(elf)
+        deterministic = all(vars(again.sample(raw)["step"]) == vars(steps[i])
+                            for i, raw in enumerate(samples[:args.repeat_check]))
+        mem = runner.fw.memory_report()
+        scalar = name.rsplit("_", 2)[-1] if "_" in name else name
+        scalar = next((s for s in ("q16_16", "q1_31", "float", "double") if name.endswith(s)),
+                      scalar)
+        n = len(steps)
+        row = {
+            "variant": name, "scalar": scalar, "samples": n,
+            "step_instructions_mean": round(sum(c.instructions for c in steps) / n, 1),
+            "step_instructions_max": max(c.instructions for c in steps),
+            "step_cycles_mean": round(sum(c.cycles for c in steps) / n, 1),
+            "step_cycles_max": max(c.cycles for c in steps),
+            "step_cycles_min": min(c.cycles for c in steps),
+            "step_cycles_1ws_mean": round(sum(c.cycles_1ws for c in steps) / n, 1),
+            "load_cycles_mean": round(sum(c.cycles for c in loads) / n, 1),
+            "step_us_at_32mhz": round(sum(c.cycles for c in steps) / n / CLOCK_HZ * 1e6, 1),
+            "cpu_load_26hz_percent": round(sum(c.cycles for c in steps) / n / CLOCK_HZ * RATE_HZ * 100, 3),
+            "vs_paper": round(PAPER_CYCLES / (sum(c.cycles for c in steps) / n), 1),
+            "text": mem["text"], "data": mem["data"], "bss": mem["bss"], "flash": mem["flash"],
+            "ram_static": mem["ram_static"], "stack_step_max": stack,
+            "ram_total": mem["ram_static"] + stack,
+            "host_compared": expected is not None, "state_mismatches": mismatches,
+            "deterministic": deterministic, "seconds": round(time.time() - t0, 1),
+        }
+        results.append(row)
+        print(f"  {name}: step {row['step_cycles_mean']:.0f} cycles mean "
+              f"({row['step_cycles_min']}-{row['step_cycles_max']}), "
+              f"{row['step_instructions_mean']:.0f} instructions, flash {row['flash']} B, "
+              f"RAM {row['ram_static']} B + stack {stack} B, "
+              f"host {'bit-identical' if expected is not None and not mismatches else ('%d mismatches' % mismatches if expected is not None else 'not compared')}, "
+              f"{row['seconds']} s")
+        if expected is not None and mismatches:
+            i, got, want = first_mismatch
+            failures.append(f"{name}: state differs from the host build at sample {i}: "
+                            f"emulated {got}, host {want}")
+        if not deterministic:
+            failures.append(f"{name}: counts differ between two emulator runs")
+    write_csv(os.path.join(args.out, "steps.csv"), results)
+    with open(os.path.join(args.out, "steps.json"), "w") as f:
+        json.dump({"clock_hz": CLOCK_HZ, "rate_hz": RATE_HZ, "paper_cycles": PAPER_CYCLES,
+                   "samples_file": os.path.basename(args.samples), "variants": results}, f,
+                  indent=2)
+    with open(os.path.join(args.out, "steps.md"), "w") as f:
+        f.write(steps_markdown(results))
+    print(steps_markdown(results))
+    for msg in failures:
+        print("FAIL:", msg)
+    return 1 if failures else 0
+
+
+def goal_text(row):
+    g = GOALS.get(row["scalar"])
+    parts = []
+    if g:
+        parts.append(f"cycles {'met' if row['step_cycles_max'] <= g['cycles'] else 'NOT met'} "
+                     f"(<= {g['cycles']})")
+        parts.append(f"flash {'met' if row['flash'] <= g['flash'] else 'NOT met'} "
+                     f"(<= {g['flash'] // 1024} KB)")
+    parts.append(f"RAM {'met' if row['ram_total'] <= RAM_GOAL else 'NOT met'} (<= 1 KB)")
+    return ", ".join(parts)
+
+
+def steps_markdown(rows):
+    lines = ["| variant | instructions | est. cycles (mean) | max | 1 WS bound | time at 32 MHz | "
+             "CPU at 26 Hz | vs paper (37,760) | flash (text+data) | RAM static | step stack | "
+             "host match | goals |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
+    for r in rows:
+        match = ("bit-identical" if r["host_compared"] and not r["state_mismatches"]
+                 else (f"{r['state_mismatches']} differ" if r["host_compared"] else "-"))
+        lines.append(
+            f"| {r['variant']} | {r['step_instructions_mean']:.0f} | {r['step_cycles_mean']:.0f} | "
+            f"{r['step_cycles_max']} | {r['step_cycles_1ws_mean']:.0f} | "
+            f"{r['step_us_at_32mhz']:.1f} us | {r['cpu_load_26hz_percent']:.3f} % | "
+            f"{r['vs_paper']:.1f}x fewer | {r['flash']} B | {r['ram_static']} B | "
+            f"{r['stack_step_max']} B | {match} | {goal_text(r)} |")
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# Firmware in the loop
+
+def run_fil(args):
+    samples = imu_samples.read(args.samples)
+    if args.max_samples:
+        samples = samples[:args.max_samples]
+    os.makedirs(args.out, exist_ok=True)
+    trimmed = os.path.join(args.out, "fil_samples.csv")
+    imu_samples.write(samples, trimmed)
+    failures, rows = [], []
+    for elf in args.elf:
+        name = variant_name(elf)
+        t0 = time.time()
+        board = Board(samples)
+        emu = M0Emulator(Firmware.load(elf), board)
+        reset = emu.run_reset("main")
+        limit = args.max_instructions
+        emu.run_until(emu.fw.address("main"), 0x1FFF0000, limit)
+        text = board.uart_out.decode("ascii", errors="replace")
+        with open(os.path.join(args.out, f"uart_{name}.txt"), "w", newline="") as f:
+            f.write(text)
+        lines = text.splitlines()
+        data_lines = [l for l in lines if l and not l.startswith("#")]
+        step_us = [int(l.split(",")[-1]) for l in data_lines]
+        row = {"variant": name, "samples_fed": board.imu.samples_read,
+               "lines": len(data_lines), "reset_cycles": reset.cycles,
+               "instructions": emu.total.instructions,
+               "step_us_mean": round(sum(step_us) / len(step_us), 1) if step_us else None,
+               "step_us_max": max(step_us) if step_us else None,
+               "host_compared": False, "mismatches": None}
+        if not emu.stopped_by_device:
+            failures.append(f"{name}: the firmware did not consume all samples")
+        if len(data_lines) != len(samples):
+            failures.append(f"{name}: {len(data_lines)} output lines for {len(samples)} samples")
+        if args.host_dir:
+            exe = build_host_reference(elf, args.host_dir, args.cxx)
+            if exe:
+                expected = host_output(exe, trimmed, "uart").splitlines()
+                strip = lambda ls: [l.rsplit(",", 1)[0] if l and not l.startswith("#") else l
+                                    for l in ls]
+                got, want = strip(lines), strip(expected)
+                mismatches = sum(1 for a, b in zip(got, want) if a != b) + abs(len(got) - len(want))
+                row["host_compared"] = True
+                row["mismatches"] = mismatches
+                if mismatches:
+                    first = next((i for i, (a, b) in enumerate(zip(got, want)) if a != b),
+                                 min(len(got), len(want)))
+                    failures.append(f"{name}: UART output differs from the host build at line "
+                                    f"{first}: {got[first] if first < len(got) else None!r} vs "
+                                    f"{want[first] if first < len(want) else None!r}")
+        row["seconds"] = round(time.time() - t0, 1)
+        rows.append(row)
+        print(f"  {name}: {row['lines']} lines over emulated USART2, step {row['step_us_mean']} us "
+              f"mean by the firmware's own TIM2 timing, host "
+              f"{'identical' if row['mismatches'] == 0 else row['mismatches']}, {row['seconds']} s")
+    write_csv(os.path.join(args.out, "fil.csv"), rows)
+    for msg in failures:
+        print("FAIL:", msg)
+    return 1 if failures else 0
+
+
+# --------------------------------------------------------------------------------------------
+
+def write_csv(path, rows):
+    if not rows:
+        open(path, "w").close()
+        return
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def run_samples(args):
+    samples = imu_samples.convert(args.csv, args.duration, args.gyro_bias_dps)
+    imu_samples.write(samples, args.out)
+    print(f"{len(samples)} samples at 26 Hz -> {args.out}")
+    return 0
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    o = sub.add_parser("ops")
+    o.add_argument("elf")
+    o.add_argument("--out", required=True)
+    o.add_argument("--count", type=int, default=64)
+    o.add_argument("--seed", default="microkf")
+    for name in ("step", "fil"):
+        s = sub.add_parser(name)
+        s.add_argument("elf", nargs="+")
+        s.add_argument("--samples", required=True)
+        s.add_argument("--out", required=True)
+        s.add_argument("--host-dir")
+        s.add_argument("--cxx", default=os.environ.get("CXX", "c++"))
+        s.add_argument("--max-samples", type=int, default=0)
+        if name == "step":
+            s.add_argument("--repeat-check", type=int, default=20)
+        else:
+            s.add_argument("--max-instructions", type=int, default=200_000_000)
+    c = sub.add_parser("samples")
+    c.add_argument("csv")
+    c.add_argument("--out", required=True)
+    c.add_argument("--duration", type=float)
+    c.add_argument("--gyro-bias-dps", type=float, default=0.0)
+    args = p.parse_args()
+    try:
+        return {"ops": run_ops, "step": run_step, "fil": run_fil, "samples": run_samples}[args.cmd](args)
+    except EmulationError as exc:
+        print(f"FAIL: emulation error: {exc}")
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
