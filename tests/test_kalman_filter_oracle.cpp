@@ -16,24 +16,6 @@ using microkf_test::ReplayReport;
 
 namespace {
 
-void require_within(const ReplayReport& r, const OracleCase& c, double rel, bool check_ll) {
-  INFO("case " << c.name << ", worst at steps x_prior " << r.x_prior.step << ", P_prior "
-               << r.P_prior.step << ", x_post " << r.x_post.step << ", P_post " << r.P_post.step);
-  CHECK(r.not_ok == 0);
-  CHECK(r.x_prior.value <= c.rel_x_prior);
-  CHECK(r.P_prior.value <= c.rel_P_prior);
-  CHECK(r.x_post.value <= c.rel_x_post);
-  CHECK(r.P_post.value <= c.rel_P_post);
-  CHECK(r.y.value <= rel);
-  CHECK(r.S.value <= rel);
-  CHECK(r.K.value <= rel);
-  CHECK(r.nis_over_bound.value <= 1.0);
-  if (check_ll) CHECK(r.log_likelihood_over_bound.value <= 1.0);
-  WARN(c.name << ": max rel dev x_prior " << r.x_prior.value << " P_prior " << r.P_prior.value
-              << " x_post " << r.x_post.value << " P_post " << r.P_post.value << " y "
-              << r.y.value << " S " << r.S.value << " K " << r.K.value);
-}
-
 template <int N, int M, int Nu>
 void run_all_forms(const std::string& file) {
   const OracleCase c = microkf_test::load_oracle(file);
@@ -44,22 +26,22 @@ void run_all_forms(const std::string& file) {
   SECTION("default: Joseph form, symmetric kernels") {
     FilterOptions o;
     o.compute_log_likelihood = true;
-    require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, true);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, true);
   }
   SECTION("Joseph form, full products in FilterPy's association") {
     FilterOptions o;
     o.symmetrize = false;
-    require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
   }
   SECTION("short form") {
     FilterOptions o;
     o.covariance_form = microkf::CovarianceForm::short_form;
-    require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
   }
   SECTION("sequential option") {
     FilterOptions o;
     o.sequential_update = true;
-    require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
   }
 }
 

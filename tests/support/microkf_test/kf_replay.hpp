@@ -6,6 +6,8 @@
 
 #include <microkf/kalman_filter.hpp>
 
+#include <microkf_test/catch.hpp>
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -88,6 +90,31 @@ ReplayReport replay_kf(const OracleCase& c, const microkf::FilterOptions& option
     rep.P_post.add(relative_deviation(to_double(kf.P(), a * a), s.P_post, max_abs(s.P_post)), s.k);
   }
   return rep;
+}
+
+/// The README's rule on x_prior, P_prior, x_post, P_post (each file's tolerance_hint times
+/// `factor`), `rel` on y, S, K, the NIS and log-likelihood within their first-order bounds.
+inline void require_within(const ReplayReport& r, const OracleCase& c, double rel, bool check_ll,
+                           double factor = 1.0) {
+  INFO("case " << c.name << ", worst at steps x_prior " << r.x_prior.step << ", P_prior "
+               << r.P_prior.step << ", x_post " << r.x_post.step << ", P_post " << r.P_post.step
+               << ", y " << r.y.step << ", S " << r.S.step << ", K " << r.K.step << ", NIS "
+               << r.nis_over_bound.step);
+  CHECK(r.not_ok == 0);
+  CHECK(r.x_prior.value <= factor * c.rel_x_prior);
+  CHECK(r.P_prior.value <= factor * c.rel_P_prior);
+  CHECK(r.x_post.value <= factor * c.rel_x_post);
+  CHECK(r.P_post.value <= factor * c.rel_P_post);
+  CHECK(r.y.value <= rel);
+  CHECK(r.S.value <= rel);
+  CHECK(r.K.value <= rel);
+  CHECK(r.nis_over_bound.value <= 1.0);
+  if (check_ll) CHECK(r.log_likelihood_over_bound.value <= 1.0);
+  // Printed so a run documents the agreement actually achieved (test logs, the report).
+  WARN(c.name << ": max rel dev x_prior " << r.x_prior.value << " P_prior " << r.P_prior.value
+              << " x_post " << r.x_post.value << " P_post " << r.P_post.value << " y "
+              << r.y.value << " S " << r.S.value << " K " << r.K.value << " NIS/bound "
+              << r.nis_over_bound.value << " ll/bound " << r.log_likelihood_over_bound.value);
 }
 
 } // namespace microkf_test
