@@ -454,6 +454,72 @@ def write_csv(path, rows):
         w.writerows(rows)
 
 
+def goal_failures(rows):
+    failed = []
+    for r in rows:
+        g = GOALS.get(r["scalar"])
+        if g and r["step_cycles_max"] > g["cycles"]:
+            failed.append(f"{r['variant']}: step {r['step_cycles_max']} cycles > {g['cycles']}")
+        if g and r["flash"] > g["flash"]:
+            failed.append(f"{r['variant']}: flash {r['flash']} B > {g['flash']} B")
+        if r["ram_total"] > RAM_GOAL:
+            failed.append(f"{r['variant']}: RAM {r['ram_total']} B > {RAM_GOAL} B")
+    return failed
+
+
+def run_goals(args):
+    with open(os.path.join(args.out_dir, "steps.json")) as f:
+        rows = json.load(f)["variants"]
+    failed = goal_failures(rows)
+    for msg in failed:
+        print("GOAL NOT MET:", msg)
+    return 1 if failed else 0
+
+
+def run_report(args):
+    """The markdown report of one run (tables from the files the other commands wrote)."""
+    d = args.out_dir
+    parts = ["# Emulated Cortex-M0+ (STM32L053) benchmark", "",
+             "Estimated cycles from the Cortex-M0+ timing table (ARM DDI0484C table 3-1, single-"
+             "cycle multiplier) at 0 wait states, with a crude 1-wait-state bound (+1 per taken "
+             "branch and per data load from flash); instruction counts are exact for the "
+             "emulated code. Time and CPU load at 32 MHz and 26 Hz. The paper's figure is "
+             f"{PAPER_CYCLES:,} cycles (1.18 ms at 32 MHz).", ""]
+    if os.path.exists(os.path.join(d, "steps.md")):
+        parts += ["## Filter step per firmware variant", "",
+                  "One call of the firmware's `microkf_fw_step()` per recorded sample (inputs "
+                  "already converted to the filter's scalar), flash = text + data of the whole "
+                  "firmware, RAM = static data + bss (the linker's stack reserve not counted) "
+                  "plus the deepest stack the step used (painted-stack measurement).", "",
+                  open(os.path.join(d, "steps.md")).read()]
+        with open(os.path.join(d, "steps.json")) as f:
+            rows = json.load(f)["variants"]
+        failed = goal_failures(rows)
+        parts += ["Goals not met: " + ("; ".join(failed) if failed else "none"), ""]
+    if os.path.exists(os.path.join(d, "fil.csv")):
+        with open(os.path.join(d, "fil.csv")) as f:
+            fil = list(csv.DictReader(f))
+        parts += ["## Firmware in the loop", "",
+                  "The unchanged image from its reset vector; LSM6DS3 on I2C1 and USART2 "
+                  "emulated; step_us as the firmware itself measures it with TIM2 (emulated "
+                  "from the cycle estimate).", "",
+                  "| variant | samples | UART lines | step_us mean | max | UART vs host |",
+                  "|---|---:|---:|---:|---:|---|"]
+        for r in fil:
+            match = ("identical" if r["mismatches"] == "0" else
+                     (f"{r['mismatches']} lines differ" if r["host_compared"] == "True" else "-"))
+            parts.append(f"| {r['variant']} | {r['samples_fed']} | {r['lines']} | "
+                         f"{r['step_us_mean']} | {r['step_us_max']} | {match} |")
+        parts.append("")
+    if os.path.exists(os.path.join(d, "ops.md")):
+        parts += ["## Single operations", "",
+                  "Cycles per call, including the BL and the wrapper's push/pop, minus the empty "
+                  "function's return; mean over 64 fixed pseudo-random operands.", "",
+                  open(os.path.join(d, "ops.md")).read()]
+    print("\n".join(parts))
+    return 0
+
+
 def run_samples(args):
     samples = imu_samples.convert(args.csv, args.duration, args.gyro_bias_dps)
     imu_samples.write(samples, args.out)
@@ -481,6 +547,9 @@ def main():
             s.add_argument("--repeat-check", type=int, default=20)
         else:
             s.add_argument("--max-instructions", type=int, default=200_000_000)
+    for name in ("report", "goals"):
+        r = sub.add_parser(name)
+        r.add_argument("out_dir")
     c = sub.add_parser("samples")
     c.add_argument("csv")
     c.add_argument("--out", required=True)
@@ -488,7 +557,8 @@ def main():
     c.add_argument("--gyro-bias-dps", type=float, default=0.0)
     args = p.parse_args()
     try:
-        return {"ops": run_ops, "step": run_step, "fil": run_fil, "samples": run_samples}[args.cmd](args)
+        return {"ops": run_ops, "step": run_step, "fil": run_fil, "samples": run_samples,
+                "report": run_report, "goals": run_goals}[args.cmd](args)
     except EmulationError as exc:
         print(f"FAIL: emulation error: {exc}")
         return 1

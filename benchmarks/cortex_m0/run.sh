@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Emulated Cortex-M0+ benchmark of the cross-built firmware (see README.md here):
+#   run.sh <cross-build-dir> <out-dir> [broad.csv]
+# Runs, on the ELFs of the cross build (preset cortex-m0plus):
+#   1. the heap guard proof (examples/stm32l053/check_heap_guard.sh),
+#   2. single-operation costs (microkf_cm0_ops.elf)              -> ops.{csv,json,md}
+#   3. every firmware variant's filter step on recorded BROAD samples at 26 Hz, checked bit for
+#      bit against the host build of the same variant           -> steps.{csv,json,md}
+#   4. firmware in the loop: each whole image from reset, IMU and UART emulated, its UART text
+#      compared with the host build                              -> fil.csv, uart_<variant>.txt
+#   5. the report                                                 -> cortex_m0_benchmark.md
+# Exits non-zero on any failure: an emulation error, a host mismatch, non-deterministic counts,
+# a forbidden symbol. Goals (cycles, flash, RAM) are reported, and gated only where
+# MICROKF_CM0_GATE_GOALS=1 is set.
+#
+# Environment: MICROKF_CM0_STEP_SAMPLES (default 2600 = 100 s), MICROKF_CM0_FIL_SAMPLES (default
+# 260 = 10 s), MICROKF_CM0_PYTHON (default /usr/bin/python3: Debian's unicorn/capstone/elftools).
+set -euo pipefail
+build_dir=$(cd "${1:?usage: run.sh <cross-build-dir> <out-dir> [broad.csv]}" && pwd)
+out_dir=${2:?usage: run.sh <cross-build-dir> <out-dir> [broad.csv]}
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+python=${MICROKF_CM0_PYTHON:-/usr/bin/python3}
+step_samples=${MICROKF_CM0_STEP_SAMPLES:-2600}
+fil_samples=${MICROKF_CM0_FIL_SAMPLES:-260}
+mkdir -p "$out_dir"
+out_dir=$(cd "$out_dir" && pwd)
+
+if ! "$python" -c 'import unicorn, capstone, elftools' 2>/dev/null; then
+  echo "FAIL: $python lacks unicorn/capstone/elftools (Debian: python3-unicorn python3-capstone python3-pyelftools)"
+  exit 1
+fi
+
+csv=${3:-}
+if [ -z "$csv" ]; then
+  for candidate in "$root"/examples/tilt/data/02_undisturbed_slow_rotation_B*.csv; do
+    [ -f "$candidate" ] && csv=$candidate && break
+  done
+fi
+if [ -z "$csv" ] || [ ! -f "$csv" ]; then
+  echo "FAIL: no BROAD recording (examples/tilt/data/02_*.csv or a path as third argument)"
+  exit 1
+fi
+
+status=0
+echo "== heap guard"
+bash "$root/examples/stm32l053/check_heap_guard.sh" "$build_dir" || status=1
+
+samples="$out_dir/samples_26hz.csv"
+"$python" "$here/bench.py" samples "$csv" --out "$samples" --duration 100
+
+ops_elf=$(find "$build_dir" -name microkf_cm0_ops.elf | head -n 1)
+if [ -n "$ops_elf" ]; then
+  echo "== single operations ($(basename "$ops_elf"))"
+  "$python" "$here/bench.py" ops "$ops_elf" --out "$out_dir" || status=1
+else
+  echo "FAIL: microkf_cm0_ops.elf not built"
+  status=1
+fi
+
+mapfile -t variants < <(find "$build_dir" -name 'microkf_stm32l053_*.elf' | sort)
+if [ ${#variants[@]} -eq 0 ]; then
+  echo "FAIL: no firmware variants under $build_dir"
+  exit 1
+fi
+echo "== filter step per variant (${#variants[@]} variants, $step_samples samples)"
+"$python" "$here/bench.py" step "${variants[@]}" --samples "$samples" --out "$out_dir" \
+  --host-dir "$out_dir/host" --max-samples "$step_samples" || status=1
+echo "== firmware in the loop ($fil_samples samples)"
+"$python" "$here/bench.py" fil "${variants[@]}" --samples "$samples" --out "$out_dir" \
+  --host-dir "$out_dir/host" --max-samples "$fil_samples" || status=1
+"$python" "$here/bench.py" report "$out_dir" > "$out_dir/cortex_m0_benchmark.md" || status=1
+if [ "${MICROKF_CM0_GATE_GOALS:-0}" = 1 ]; then
+  "$python" "$here/bench.py" goals "$out_dir" || status=1
+fi
+echo "results in $out_dir"
+exit $status
