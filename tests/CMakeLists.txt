@@ -34,3 +34,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 
 microkf_add_test(test_extended_kalman_filter_oracle test_extended_kalman_filter_oracle.cpp)
+
+# Scalars: fixed-point arithmetic and trig against exact references, the counting wrapper,
+# and Eigen matrices of every scalar.
+microkf_add_test(test_fixed test_fixed.cpp)
+microkf_add_test(test_fixed_trig test_fixed_trig.cpp)
