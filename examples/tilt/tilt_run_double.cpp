@@ -1,0 +1,10 @@
+// The tilt runs on double (one scalar per translation unit keeps each compile small).
+
+#include "tilt_run.hpp"
+
+namespace tilt {
+RunOutput run_double(FilterKind k, const std::vector<StepInput<double>>& in, const TiltParams& p,
+                 double dt_nominal) {
+  return run_filter_kind<double>(k, in, p, dt_nominal);
+}
+} // namespace tilt

@@ -1,0 +1,247 @@
+// Tilt runners: one filter step per IMU sample, for each filter kind, on any scalar.
+//
+//   tilt::TiltRunner<tilt::FilterKind::ekf, microkf::q16_16, float> runner{params, 1.0 / 26.0};
+//   microkf::Status s = runner.step(sample, dt);    // sample: tilt::ImuSample<float>, SI units
+//   float theta = runner.angle();                   // rad, wrapped to (-pi, pi]
+//
+// Kinds (all with the process model of tilt_model.hpp):
+//   kf      linear KF, measurement (a): the accelerometer angle atan2(a_y, a_z)
+//   ekf     EKF, measurement (b): the gravity projection g [sin, cos], with its Jacobian
+//   ukf     UKF: unscented predict through f and unscented update through h
+//   hybrid  linear predict (F, B, Q) and unscented update: exact for the linear motion model,
+//           unscented where the model is nonlinear (the measurement)
+//
+// The first step() initialises the state from that sample's accelerometer angle (no predict);
+// later steps predict over dt with the in-plane rate and update with the accelerometer.
+// After each step the angle is wrapped to one turn (the models themselves never wrap, so sigma
+// points and innovations stay continuous). For the linear KF the accelerometer angle is first
+// brought to within half a turn of the predicted angle, so the innovation is the short way round.
+//
+// Process noise below Units::min_noise (stored units) would round to zero on fixed point and
+// freeze P; it is accumulated in `Real` and added once it is large enough, with the rounding
+// remainder carried over. Variances add, so P follows the same path in expectation.
+//
+// Header-only, no heap, no exceptions, no iostream; compiles for the Cortex-M0+ (Real = float).
+#pragma once
+
+#include "tilt_input.hpp"
+#include "tilt_model.hpp"
+#include "tilt_params.hpp"
+#include "tilt_units.hpp"
+
+#include <microkf/filter_options.hpp>
+#include <microkf/kalman_filter.hpp>
+#include <microkf/merwe_sigma_points.hpp>
+#include <microkf/scalar/traits.hpp>
+#include <microkf/status.hpp>
+#include <microkf/unscented_kalman_filter.hpp>
+#if __has_include(<microkf/extended_kalman_filter.hpp>)
+#include <microkf/extended_kalman_filter.hpp>
+#define TILT_HAVE_EKF 1
+#endif
+
+#include <cmath>
+#include <type_traits>
+
+namespace tilt {
+
+enum class FilterKind { kf, ekf, ukf, hybrid };
+
+inline const char* to_string(FilterKind k) {
+  switch (k) {
+    case FilterKind::kf: return "kf";
+    case FilterKind::ekf: return "ekf";
+    case FilterKind::ukf: return "ukf";
+    case FilterKind::hybrid: return "hybrid";
+  }
+  return "?";
+}
+
+/// The library filter each kind runs on.
+template <FilterKind K, class T>
+struct FilterFor;
+template <class T>
+struct FilterFor<FilterKind::kf, T> {
+  using type = microkf::KalmanFilter<T, 2, 1, 1>;
+};
+#ifdef TILT_HAVE_EKF
+template <class T>
+struct FilterFor<FilterKind::ekf, T> {
+  using type = microkf::ExtendedKalmanFilter<T, 2, 2, 1>;
+};
+#endif
+template <class T>
+struct FilterFor<FilterKind::ukf, T> {
+  using type = microkf::UnscentedKalmanFilter<T, 2, 2, 1>;
+};
+template <class T>
+struct FilterFor<FilterKind::hybrid, T> {
+  using type = microkf::UnscentedKalmanFilter<T, 2, 2, 1>;
+};
+
+/// Sigma points for every scalar: alpha = 1, beta = 0, kappa = 3 - n = 1 (Julier's original
+/// unscented transform): weights 1/3 and 1/6, all in [0, 1] so q1_31 holds them, and no
+/// cancellation. beta only weights the central point's covariance term, which carries nothing
+/// on a model this close to linear over the spread.
+template <class T>
+constexpr microkf::MerweSigmaPoints<T> tilt_sigma_points() {
+  return microkf::MerweSigmaPoints<T>{1.0, 0.0, 1.0};
+}
+
+template <FilterKind K, class T, class Real = double>
+class TiltRunner {
+ public:
+  using Filter = typename FilterFor<K, T>::type;
+  using State = TiltState<T>;
+  using Covariance = TiltMatrix<T>;
+  static constexpr FilterKind kind = K;
+
+  TiltRunner(const TiltParams& params, double dt_nominal,
+             const microkf::FilterOptions& options = microkf::FilterOptions{})
+      : params_(params),
+        units_(TiltUnits<T>::make(dt_nominal)),
+        filter_(make_filter(options)),
+        gravity_(params.gravity, units_) {
+    // Unit conversions, formed once in double (stored = SI / unit; covariances times c).
+    const double A = units_.angle, c = units_.cov_scale, G = units_.accel, g = params.gravity;
+    const double kb = params.bias_random_walk / units_.bias;
+    k_angle_ = Real(1.0 / A);
+    k_angle_var_ = Real(c / (A * A));
+    k_bias_var_rate_ = Real(c * kb * kb);
+    k_input_ = Real(units_.dt_nominal / A);
+    k_accel_ = Real(1.0 / G);
+    k_accel_var_ = Real(c * g * g / (G * G));
+  }
+
+  /// One sample: equations (1)-(3) of tilt_input.hpp, then step(StepInput).
+  microkf::Status step(const ImuSample<Real>& sample, Real dt) {
+    return step(make_step_input(sample, dt, params_));
+  }
+
+  /// One filter step on a prepared (possibly decimated) input.
+  microkf::Status step(const StepInput<Real>& in) {
+    using std::atan2;
+    if (!initialised_) {
+      initialise(atan2(in.acc_y, in.acc_z));
+      return microkf::Status::ok;
+    }
+
+    // ---- predict: theta += dt (u - b), P = F P F^T + Q -----------------------------------
+    if (!(in.dt == last_dt_)) { // F and B change only with dt (decimated or jittering rates)
+      process_.set_dt(static_cast<double>(in.dt), units_);
+      last_dt_ = in.dt;
+    }
+    pending_q_angle_ += k_angle_var_ * in.q_angle;
+    pending_q_bias_ += k_bias_var_rate_ * in.dt;
+    process_.q.setZero();
+    process_.q(0, 0) = release(pending_q_angle_);
+    process_.q(1, 1) = release(pending_q_bias_);
+    Eigen::Matrix<T, 1, 1> u;
+    u(0) = T(k_input_ * in.rate);
+    microkf::Status predicted;
+    if constexpr (K == FilterKind::kf || K == FilterKind::hybrid) {
+      predicted = filter_.predict(process_.F(), process_.B(), u, process_.q);
+    } else {
+      predicted = filter_.predict(process_, u, T(in.dt));
+    }
+
+    // ---- update with the accelerometer ---------------------------------------------------
+    const Real r_angle = angle_variance(in, params_);
+    microkf::Status updated;
+    if constexpr (K == FilterKind::kf) {
+      // (a) z = theta: the accelerometer angle, brought within half a turn of the prediction
+      // (the difference of two wrapped angles is within one turn, so nothing saturates).
+      const T measured = T(k_angle_ * atan2(in.acc_y, in.acc_z));
+      const T prior = filter_.x()(0);
+      Eigen::Matrix<T, 1, 1> z, R;
+      z(0) = prior + TiltUnits<T>::wrap(measured - prior, units_);
+      R(0) = T(k_angle_var_ * r_angle);
+      updated = filter_.update(AngleMeasurement<T>::H(), R, z).status;
+    } else {
+      // (b) z = g [sin theta, cos theta]: per-axis variance g^2 r (tilt_input.hpp, (3)).
+      Eigen::Matrix<T, 2, 1> z;
+      z(0) = T(k_accel_ * in.acc_y);
+      z(1) = T(k_accel_ * in.acc_z);
+      gravity_.r.setZero();
+      gravity_.r(0, 0) = T(k_accel_var_ * r_angle);
+      gravity_.r(1, 1) = gravity_.r(0, 0);
+      gravity_.center = filter_.x()(0);
+      updated = filter_.update(gravity_, z).status;
+    }
+
+    // ---- keep the angle within one turn ----------------------------------------------------
+    State x = filter_.x();
+    const T wrapped = TiltUnits<T>::wrap(x(0), units_);
+    if (wrapped != x(0)) {
+      x(0) = wrapped;
+      filter_.set_x(x);
+    }
+    if (predicted != microkf::Status::ok) return predicted;
+    return updated;
+  }
+
+  bool initialised() const { return initialised_; }
+  /// Angle in rad, in (-pi, pi].
+  Real angle() const { return Real(microkf::to_double(filter_.x()(0)) * units_.angle); }
+  /// Gyro bias in rad/s.
+  Real bias() const { return Real(microkf::to_double(filter_.x()(1)) * units_.bias); }
+  /// Standard deviations of angle (rad) and bias (rad/s) from the stored covariance.
+  Real angle_sigma() const { return sigma(0, units_.angle); }
+  Real bias_sigma() const { return sigma(1, units_.bias); }
+
+  const Filter& filter() const { return filter_; }
+  const Units& units() const { return units_; }
+  const TiltParams& params() const { return params_; }
+
+ private:
+  Filter make_filter(const microkf::FilterOptions& options) const {
+    const State x0 = State::Zero();
+    const Covariance p0 = Covariance::Identity();
+    if constexpr (K == FilterKind::ukf || K == FilterKind::hybrid) {
+      return Filter(x0, p0, tilt_sigma_points<T>(), options);
+    } else {
+      return Filter(x0, p0, options);
+    }
+  }
+
+  void initialise(Real acc_angle_rad) {
+    const double A = units_.angle, Bb = units_.bias, c = units_.cov_scale;
+    State x0;
+    x0(0) = TiltUnits<T>::wrap(T(static_cast<double>(acc_angle_rad) / A), units_);
+    x0(1) = T(params_.initial_bias / Bb);
+    Covariance p0 = Covariance::Zero();
+    const double sa = params_.initial_angle_sigma / A, sb = params_.initial_bias_sigma / Bb;
+    p0(0, 0) = T(c * sa * sa);
+    p0(1, 1) = T(c * sb * sb);
+    filter_.reset(x0, p0);
+    initialised_ = true;
+  }
+
+  /// Takes the representable part of an accumulated variance once it reaches min_noise.
+  T release(Real& pending) const {
+    if (!(static_cast<double>(pending) >= units_.min_noise)) return T(0);
+    const T q = T(static_cast<double>(pending));
+    pending -= Real(microkf::to_double(q));
+    return q;
+  }
+
+  Real sigma(int i, double unit) const {
+    using std::sqrt;
+    const double v = microkf::to_double(filter_.P()(i, i)) / units_.cov_scale;
+    return Real(v > 0 ? sqrt(v) * unit : 0.0);
+  }
+
+  TiltParams params_;
+  Units units_;
+  Filter filter_;
+  TiltProcess<T> process_{};
+  GravityMeasurement<T> gravity_;
+  Real k_angle_ = 0, k_angle_var_ = 0, k_bias_var_rate_ = 0, k_input_ = 0, k_accel_ = 0,
+       k_accel_var_ = 0;
+  Real last_dt_ = 0;
+  Real pending_q_angle_ = 0;
+  Real pending_q_bias_ = 0;
+  bool initialised_ = false;
+};
+
+} // namespace tilt

@@ -1,0 +1,91 @@
+// TiltUnits for the fixed-point scalars q16_16 and q1_31 (see tilt_units.hpp for the why).
+//
+// q16_16 (resolution 2^-16, range +-32768):
+//   angle 2^-11 rad (+-pi = +-6434, resolution 1.4e-5 deg), bias 2^-9 rad/s, accel 2^-6 m/s^2,
+//   covariance scale 1/2. Powers of two keep unit conversions exact. Sizes at 285.7 Hz:
+//   R of the accelerometer angle from (0.29 deg)^2 = 220 up to the (5 deg)^2 cap = 16,000
+//   (< 32,768 with P added), steady-state P_theta ~ 0.06 (4,000 LSB), process noise per step
+//   ~1e-4 (6 LSB: accumulated to >= 16 LSB before it is added, see tilt_runner.hpp).
+// q1_31 (resolution 2^-31, range [-1, 1)):
+//   angle 2 pi rad (one turn, wrapped to +-1/2), bias 2 pi rad/s, accel 8 g, covariance scale
+//   2^12. Sizes: R from 2.7e-3 to the cap 0.79, steady-state P_theta ~ 3e-6 (7,000 LSB),
+//   process noise per step ~5e-9 (10 LSB, accumulated to >= 16 LSB).
+#pragma once
+
+#include "tilt_units.hpp"
+
+#include <microkf/scalar/fixed.hpp>
+#include <microkf/scalar/fixed_trig.hpp>
+
+#include <cstdint>
+
+namespace tilt {
+
+template <>
+struct TiltUnits<microkf::q16_16> {
+  using T = microkf::q16_16;
+  static constexpr Units make(double dt_nominal) {
+    Units u{};
+    u.angle = 1.0 / 2048.0;
+    u.bias = 1.0 / 512.0;
+    u.accel = 1.0 / 64.0;
+    u.cov_scale = 0.5;
+    u.min_noise = 16.0 / 65536.0;
+    u.dt_nominal = dt_nominal;
+    return u;
+  }
+  static T half_turn(const Units& u) { return T(kPi / u.angle); }
+  /// q16_16 sin/cos take radians: theta' * 2^-11 (rounded to the format's 1.5e-5 rad).
+  static void sin_cos(const T& theta, const Units& u, T& s, T& c) {
+    const T rad = theta * T(u.angle);
+    s = microkf::sin(rad);
+    c = microkf::cos(rad);
+  }
+  static T wrap(const T& theta, const Units& u) {
+    const T half = half_turn(u);
+    T w = theta;
+    while (w > half) w = w - half - half;
+    while (w <= -half) w = w + half + half;
+    return w;
+  }
+};
+
+template <>
+struct TiltUnits<microkf::q1_31> {
+  using T = microkf::q1_31;
+  static constexpr Units make(double dt_nominal) {
+    Units u{};
+    u.angle = 2.0 * kPi;
+    u.bias = 2.0 * kPi;
+    u.accel = 8.0 * 9.80665;
+    u.cov_scale = 4096.0;
+    u.spread_shift = 6; // sqrt(4096) = 2^6: see GravityMeasurement
+    u.min_noise = 16.0 / 2147483648.0;
+    u.dt_nominal = dt_nominal;
+    return u;
+  }
+  static T half_turn(const Units&) { return T(0.5); }
+  /// q1_31 sin/cos take the angle in units of pi: 2 theta' (turns -> half turns). Doubling the
+  /// raw word with unsigned overflow wraps it modulo one turn exactly, for any theta'.
+  static void sin_cos(const T& theta, const Units&, T& s, T& c) {
+    const auto doubled = static_cast<std::uint32_t>(theta.raw()) * 2u;
+    const T pi_units = T::from_raw(static_cast<std::int32_t>(doubled));
+    s = microkf::sin(pi_units);
+    c = microkf::cos(pi_units);
+  }
+  /// Wrap to (-1/2, 1/2]: in turns, exact integer arithmetic on the raw word.
+  static T wrap(const T& theta, const Units&) {
+    const std::int32_t half = std::int32_t{1} << 30;
+    std::int32_t r = theta.raw();
+    if (r > half) {
+      r -= half;
+      r -= half;
+    } else if (r <= -half) {
+      r += half;
+      r += half;
+    }
+    return T::from_raw(r);
+  }
+};
+
+} // namespace tilt
