@@ -26,20 +26,19 @@ Eigen::Matrix<T, 4, 4> cv_transition(const T& dt) {
   return F;
 }
 
-/// f(x) = F(dt) x as FilterPy evaluates np.dot(F, x): every product summed in column order
-/// (the zeros included, which changes nothing but keeps the operation sequence).
+/// f(x) = F(dt) x = [px + dt vx, vx, py + dt vy, vy]. Identical to FilterPy's np.dot(F, x) in
+/// every bit: its other products are 1 * x (exact) and 0 * x, whose addition is exact; written
+/// out because Q1.31 has no 1.
 template <class T>
 struct RangeProcess {
   using State = Eigen::Matrix<T, 4, 1>;
   Eigen::Matrix<T, 4, 4> q;
   State f(const State& x, const Eigen::Matrix<T, 0, 1>&, const T& dt) const {
-    const Eigen::Matrix<T, 4, 4> F = cv_transition(dt);
     State out;
-    for (int j = 0; j < 4; ++j) {
-      T acc = F(j, 0) * x(0);
-      for (int k = 1; k < 4; ++k) acc = acc + F(j, k) * x(k);
-      out(j) = acc;
-    }
+    out(0) = x(0) + dt * x(1);
+    out(1) = x(1);
+    out(2) = x(2) + dt * x(3);
+    out(3) = x(3);
     return out;
   }
   Eigen::Matrix<T, 4, 4> noise(const T&) const { return q; }

@@ -44,6 +44,7 @@
 // (about (4N + 2M + 6)(2N + 1) scalars for an N-state, M-row step).
 #pragma once
 
+#include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/unscented_inverse.hpp"
 #include "microkf/detail/unscented_square_root.hpp"
 #include "microkf/detail/unscented_transform.hpp"
@@ -131,9 +132,26 @@ public:
     const SigmaWeights<T, N> w = points.template weights<N>();
     wm_ = w.mean;
     wc_ = w.covariance;
+    if constexpr (is_fixed_point_v<T>) {
+      // Rounded to the format, the mean weights no longer sum to 1, and the mean of 2n + 1
+      // points at x would be biased by (sum Wm - 1) x: 9 half-ulps times 100 is 7e-3 on the
+      // range case in Q16.16. Wm_0 absorbs the rounding (sums of fixed-point values are exact
+      // in double), so the weights sum to exactly 1 again.
+      double rest = 0.0;
+      for (int i = 1; i < num_sigmas; ++i) rest += to_double(wm_(i));
+      wm_(0) = T(1.0 - rest);
+    }
     const double c = points.template scale<N>();
-    scale_ = T(c);
-    sqrt_scale_ = T(std::sqrt(c));
+    if constexpr (is_fixed_point_v<T>) {
+      // sqrt(n + lambda) = m 2^e with m in [0.5, 1): U is multiplied by m and doubled e times,
+      // because sqrt(n + lambda) itself (2 for alpha = 1, n = 4) may not exist in the format.
+      int e = 0;
+      const double m = std::frexp(std::sqrt(c), &e);
+      sqrt_scale_ = T(e > 0 ? m : std::sqrt(c));
+      scale_doublings_ = e > 0 ? e : 0;
+    } else {
+      scale_ = T(c);
+    }
   }
   /// Overrides the weights (e.g. with FilterPy's stored Wm and Wc); the square-root scale
   /// n + lambda stays the one of the last MerweSigmaPoints.
@@ -251,36 +269,53 @@ public:
     r.S = S;
     if (trace != nullptr) trace->predicted_measurement = zp;
 
-    double log_det = 0.0;
-    Mzz SI;
-    if (!detail::positive_definite_ldlt(S, options_.compute_log_likelihood, log_det) ||
-        !detail::inverse_lapack_order(S, SI))
-      return fail(r, overflow_or(overflow, Status::not_positive_definite));
-
-    // NIS = (y^T S^-1) y, as FilterPy's mahalanobis^2 before its square root.
+    // K = Pxz S^-1 and NIS = y^T S^-1 y.
+    Gain K;
     T nis = T(0);
-    for (int c = 0; c < Mz; ++c) {
-      T v = y(0) * SI(0, c);
-      for (int l = 1; l < Mz; ++l) v = v + y(l) * SI(l, c);
-      nis = c == 0 ? v * y(c) : nis + v * y(c);
+    double log_det = 0.0;
+    if constexpr (is_floating_point_v<T>) {
+      // FilterPy's way: S^-1 explicitly (numpy.linalg.inv, LAPACK order), after a
+      // positive-definiteness test the inverse alone does not make.
+      Mzz SI;
+      if (!detail::positive_definite_ldlt(S, options_.compute_log_likelihood, log_det) ||
+          !detail::inverse_lapack_order(S, SI))
+        return fail(r, overflow_or(overflow, Status::not_positive_definite));
+      // NIS = (y^T S^-1) y, as FilterPy's mahalanobis^2 before its square root.
+      for (int c = 0; c < Mz; ++c) {
+        T v = y(0) * SI(0, c);
+        for (int l = 1; l < Mz; ++l) v = v + y(l) * SI(l, c);
+        nis = c == 0 ? v * y(c) : nis + v * y(c);
+      }
+      for (int c = 0; c < Mz; ++c)
+        for (int j = 0; j < N; ++j) {
+          T acc = pxz(j, 0) * SI(0, c);
+          for (int l = 1; l < Mz; ++l) acc = acc + pxz(j, l) * SI(l, c);
+          K(j, c) = acc;
+        }
+    } else {
+      // Fixed point: S^-1 itself overflows whenever S < 1 (Q1.31 always), while K = Pxz S^-1
+      // fits; so solve S K^T = Pxz^T with S = L D L^T (lower triangle read).
+      detail::Ldlt<T, Mz> f;
+      if (f.compute(S) != Status::ok)
+        return fail(r, overflow_or(overflow, Status::not_positive_definite));
+      // A large NIS may exceed the format (Q1.31: any NIS >= 1); it saturates without failing
+      // the step, as in the linear filters; the gate then decides.
+      const bool raised = overflow_flag();
+      nis = f.quadratic_form(y);
+      set_overflow_flag(raised);
+      Eigen::Matrix<T, Mz, N> kt = pxz.transpose();
+      f.solve_in_place(kt);
+      K = kt.transpose();
     }
     r.nis = nis;
     if (overflow.saturated()) return fail(r, Status::saturated);
-    if (!finite(nis)) return fail(r, Status::invalid_input);
+    if (!finite(nis) || !all_finite(K)) return fail(r, Status::invalid_input);
 
     if (options_.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood(log_det, nis, Mz);
 
     if (options_.gate_threshold > 0.0 && nis > T(options_.gate_threshold))
       return fail(r, Status::rejected_by_gate);
 
-    // K = Pxz S^-1.
-    Gain K;
-    for (int c = 0; c < Mz; ++c)
-      for (int j = 0; j < N; ++j) {
-        T acc = pxz(j, 0) * SI(0, c);
-        for (int l = 1; l < Mz; ++l) acc = acc + pxz(j, l) * SI(l, c);
-        K(j, c) = acc;
-      }
     if (trace != nullptr) trace->gain = K;
 
     // x+ = x + K y.
@@ -368,7 +403,11 @@ private:
     if constexpr (is_fixed_point_v<T>) {
       if (!detail::cholesky_upper_lapack_order(p, u)) return false;
       for (int j = 0; j < N; ++j)
-        for (int i = 0; i <= j; ++i) u(i, j) = u(i, j) * sqrt_scale_;
+        for (int i = 0; i <= j; ++i) {
+          T v = u(i, j) * sqrt_scale_;
+          for (int d = 0; d < scale_doublings_; ++d) v = v + v;
+          u(i, j) = v;
+        }
     } else {
       Covariance a;
       for (int j = 0; j < N; ++j)
@@ -453,8 +492,9 @@ private:
   SigmaPointConvention convention_ = SigmaPointConvention::redraw_before_update;
   Weights wm_;
   Weights wc_;
-  T scale_ = T(1);       ///< n + lambda
-  T sqrt_scale_ = T(1);  ///< sqrt(n + lambda), fixed point only
+  T scale_ = T(0.5);     ///< n + lambda (floating point)
+  T sqrt_scale_ = T(0.5);  ///< fixed point: sqrt(n + lambda) = sqrt_scale_ 2^scale_doublings_
+  int scale_doublings_ = 0;
   SigmaPoints propagated_;  ///< chi_f of the last predict (propagated_points convention)
   bool propagated_valid_ = false;
 };
