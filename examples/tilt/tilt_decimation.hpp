@@ -10,7 +10,8 @@
 // n = 11: 1.75 deg at 100 deg/s). The mean of n samples lowers the white noise variance by n;
 // the motion part (linear acceleration, correlated over the window) is kept as the mean of the
 // per-sample values. The alternative "last sample" keeps one sample's full white noise.
-// The rotation ignores the bias over the window (0.2 deg/s * 38.5 ms = 0.008 deg).
+// The rotation uses rate - b with the filter's current bias estimate b (pass it to push()):
+// with a 2 deg/s bias the raw rate would tilt the mean by 2 deg/s * 17.5 ms = 0.035 deg.
 #pragma once
 
 #include "tilt_input.hpp"
@@ -31,17 +32,18 @@ class Decimator {
   std::size_t factor() const { return factor_; }
 
   /// Adds one sample's input; returns true when a window is complete (then read output()).
-  bool push(const StepInput<Real>& in) {
+  /// `bias` (rad/s): the current gyro bias estimate, used only to turn the accelerometer.
+  bool push(const StepInput<Real>& in, Real bias = Real(0)) {
     window_[count_++] = in;
     if (count_ < factor_) return false;
-    combine();
+    combine(bias);
     count_ = 0;
     return true;
   }
   const StepInput<Real>& output() const { return out_; }
 
  private:
-  void combine() {
+  void combine(Real bias) {
     using std::cos;
     using std::sin;
     StepInput<Real> o;
@@ -67,7 +69,7 @@ class Decimator {
         sz += window_[k].acc_z * c - window_[k].acc_y * s;
         white += window_[k].r_white;
         motion += window_[k].r_motion;
-        remaining += window_[k].rate * window_[k].dt;
+        remaining += (window_[k].rate - bias) * window_[k].dt;
       }
       const Real n = Real(count_);
       o.acc_y = sy / n;

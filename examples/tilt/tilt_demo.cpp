@@ -11,7 +11,6 @@
 // definitions: tilt_metrics.hpp and docs/tilt.md.
 #include "tilt_calibration.hpp"
 #include "tilt_csv.hpp"
-#include "tilt_decimation.hpp"
 #include "tilt_input.hpp"
 #include "tilt_metrics.hpp"
 #include "tilt_noise.hpp"
@@ -54,6 +53,12 @@ struct Options {
   double noise_begin = 0.0, noise_end = 4.0;  // rest window for the noise measurement
   double cal_begin = 5.0, cal_end = 40.0;     // rest window with reference for calibration
   MetricWindows windows{};
+  // Parameter overrides for sensitivity studies (NaN: keep the physical default).
+  double max_angle_sigma_deg = std::nan("");
+  double max_state_sigma_deg = std::nan("");
+  double motion_gain = std::nan("");
+  double model_error_gain = std::nan("");
+  double bias_random_walk_deg = std::nan("");
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -71,7 +76,9 @@ void usage() {
       "                 [--mode estimation|calibration|all] [--input FILE] [--output DIR]\n"
       "                 [--kinematics exact|1axis] [--acc-decimation mean|last] [--no-plots]\n"
       "                 [--noise-window T0,T1] [--calibration-window T0,T1]\n"
-      "                 [--still-window T0,T1] [--end-rest T0,T1] [--first T] [--rest-end T]\n");
+      "                 [--still-window T0,T1] [--end-rest T0,T1] [--first T] [--rest-end T]\n"
+      "  sensitivity: [--max-angle-sigma DEG] [--max-state-sigma DEG] [--motion-gain K]\n"
+      "               [--model-error-gain K] [--bias-random-walk DEG_PER_S_SQRT_S]\n");
 }
 
 bool parse_window(const std::string& v, double& a, double& b) {
@@ -152,6 +159,16 @@ bool parse(int argc, char** argv, Options& o) {
       o.windows.t_first = std::atof(value().c_str());
     } else if (a == "--rest-end") {
       o.windows.rest_end = std::atof(value().c_str());
+    } else if (a == "--max-angle-sigma") {
+      o.max_angle_sigma_deg = std::atof(value().c_str());
+    } else if (a == "--max-state-sigma") {
+      o.max_state_sigma_deg = std::atof(value().c_str());
+    } else if (a == "--motion-gain") {
+      o.motion_gain = std::atof(value().c_str());
+    } else if (a == "--model-error-gain") {
+      o.model_error_gain = std::atof(value().c_str());
+    } else if (a == "--bias-random-walk") {
+      o.bias_random_walk_deg = std::atof(value().c_str());
     } else if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
@@ -175,39 +192,16 @@ std::vector<StepInput<double>> sample_inputs(const Recording& r, const TiltParam
   return in;
 }
 
-struct Series {
-  std::vector<StepInput<double>> inputs;
-  std::vector<std::size_t> index;  ///< recording sample at the end of each step
-  double dt_nominal = 0;
-  std::string rate_name;
-};
-
-Series make_series(const std::vector<StepInput<double>>& samples, int rate_hz, double dt_sample,
-                   AccelDecimation mode) {
-  Series s;
-  if (rate_hz <= 0) {
-    s.inputs = samples;
-    s.index.resize(samples.size());
-    for (std::size_t i = 0; i < samples.size(); ++i) s.index[i] = i;
-    s.dt_nominal = dt_sample;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1fHz", 1.0 / dt_sample);
-    s.rate_name = buf;
-    return s;
-  }
-  const std::size_t factor = static_cast<std::size_t>(std::lround(1.0 / (dt_sample * rate_hz)));
-  Decimator<double> dec(factor, mode);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (dec.push(samples[i])) {
-      s.inputs.push_back(dec.output());
-      s.index.push_back(i);
-    }
-  }
-  s.dt_nominal = dt_sample * static_cast<double>(dec.factor());
+RateConfig make_rate(int rate_hz, double dt_sample, AccelDecimation mode, std::string& name) {
+  RateConfig r;
+  r.accel = mode;
+  r.factor = rate_hz <= 0 ? 1 : static_cast<std::size_t>(std::lround(1.0 / (dt_sample * rate_hz)));
+  if (r.factor < 1) r.factor = 1;
+  r.dt_nominal = dt_sample * static_cast<double>(r.factor);
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1fHz", 1.0 / s.dt_nominal);
-  s.rate_name = buf;
-  return s;
+  std::snprintf(buf, sizeof buf, "%.1fHz", 1.0 / r.dt_nominal);
+  name = buf;
+  return r;
 }
 
 struct Row {
@@ -216,6 +210,7 @@ struct Row {
   TiltMetrics m;
   double bias_ref = 0;
   double rmse_vs_double = std::nan("");
+  double rms_diff_vs_double = std::nan("");  ///< RMS of theta - theta_double over the mask, first part
   RunOutput run;
 };
 
@@ -250,6 +245,11 @@ int main(int argc, char** argv) {
   const RestNoise noise = measure_rest_noise(rec, opt.noise_begin, opt.noise_end);
   TiltParams base = params_from_rest_noise(noise);
   if (!opt.exact_kinematics) base.max_out_of_plane_tan = 0.0;
+  if (!std::isnan(opt.max_angle_sigma_deg)) base.max_angle_sigma = opt.max_angle_sigma_deg / kDeg;
+  if (!std::isnan(opt.max_state_sigma_deg)) base.max_angle_state_sigma = opt.max_state_sigma_deg / kDeg;
+  if (!std::isnan(opt.motion_gain)) base.motion_gain = opt.motion_gain;
+  if (!std::isnan(opt.model_error_gain)) base.model_error_gain = opt.model_error_gain;
+  if (!std::isnan(opt.bias_random_walk_deg)) base.bias_random_walk = opt.bias_random_walk_deg / kDeg;
   std::printf("input: %s (%zu samples, %.1f s, dt %.4f ms)\n", opt.input.c_str(), rec.size(),
               rec.t.back() - rec.t.front(), noise.dt * 1e3);
   std::printf("rest noise over [%.1f, %.1f) s (%zu samples):\n", noise.begin, noise.end, noise.samples);
@@ -300,20 +300,18 @@ int main(int argc, char** argv) {
       }
       const std::vector<StepInput<double>> samples = sample_inputs(rec, params, inj_rad);
       for (int rate : opt.rates) {
-        const Series series = make_series(samples, rate, noise.dt, opt.acc_decimation);
-        // Bias reference: mean in-plane rate over the start rest (includes the injection).
-        double sum = 0;
-        std::size_t n = 0;
-        for (std::size_t k = 0; k < series.inputs.size(); ++k) {
-          if (rec.t[series.index[k]] < opt.windows.rest_end) {
-            sum += series.inputs[k].rate * series.inputs[k].dt;
-            n += 1;
+        std::string rate_name;
+        const RateConfig rate_cfg = make_rate(rate, noise.dt, opt.acc_decimation, rate_name);
+        // Bias reference: mean in-plane rate over the start rest (includes the injection): the
+        // sensor is still there, so this mean is the bias a filter has to find.
+        double angle_sum = 0, rest_time = 0;
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+          if (rec.t[i] < opt.windows.rest_end) {
+            angle_sum += samples[i].rate * samples[i].dt;
+            rest_time += samples[i].dt;
           }
         }
-        double rest_time = 0;
-        for (std::size_t k = 0; k < series.inputs.size(); ++k)
-          if (rec.t[series.index[k]] < opt.windows.rest_end) rest_time += series.inputs[k].dt;
-        const double bias_ref = n > 0 ? sum / rest_time * kDeg : std::nan("");
+        const double bias_ref = rest_time > 0 ? angle_sum / rest_time * kDeg : std::nan("");
 
         for (FilterKind fk : opt.filters) {
           double double_rmse = std::nan("");
@@ -321,20 +319,20 @@ int main(int argc, char** argv) {
           for (ScalarKind sk : opt.scalars) {
             Row row;
             row.mode = mode;
-            row.rate = series.rate_name;
+            row.rate = rate_name;
             row.filter = to_string(fk);
             row.scalar = to_string(sk);
             row.inject = inj;
             row.bias_ref = bias_ref;
-            row.run = run_scalar(sk, fk, series.inputs, params, series.dt_nominal);
+            row.run = run_scalar(sk, fk, samples, params, rate_cfg);
             if (row.run.steps == 0) {
               std::fprintf(stderr, "tilt_demo: %s/%s not available (%s)\n", row.filter.c_str(),
                            row.scalar.c_str(), row.run.first_failure.c_str());
               continue;
             }
             TrackSeries ts;
-            for (std::size_t k = 0; k < series.index.size(); ++k) {
-              const std::size_t i = series.index[k];
+            for (std::size_t k = 0; k < row.run.index.size(); ++k) {
+              const std::size_t i = row.run.index[k];
               ts.t.push_back(rec.t[i]);
               ts.ref_deg.push_back(rec.theta_ref_deg[i]);
               ts.movement.push_back(rec.movement[i]);
@@ -346,13 +344,24 @@ int main(int argc, char** argv) {
             if (sk == ScalarKind::double_) {
               double_rmse = row.m.first.rmse;
               double_theta = row.run.theta_deg;
-            } else if (!double_theta.empty()) {
+            } else if (!double_theta.empty() && double_theta.size() == ts.est_deg.size()) {
               row.rmse_vs_double = row.m.first.rmse - double_rmse;
+              double sum2 = 0;
+              std::size_t cnt = 0;
+              for (std::size_t k = 0; k < ts.t.size(); ++k) {
+                if (!(ts.t[k] < opt.windows.t_first) || !(ts.movement[k] == 1.0) ||
+                    !(std::fabs(ts.oop_deg[k]) < opt.windows.oop_limit_deg) || std::isnan(ts.ref_deg[k]))
+                  continue;
+                const double d = wrap_deg(ts.est_deg[k] - double_theta[k]);
+                sum2 += d * d;
+                ++cnt;
+              }
+              row.rms_diff_vs_double = cnt > 0 ? std::sqrt(sum2 / static_cast<double>(cnt)) : std::nan("");
             }
             // Estimates to CSV.
             char name[256];
             std::snprintf(name, sizeof name, "%s/tilt_%s_%s_inj%+.1f_%s_%s.csv", opt.output.c_str(),
-                          mode.c_str(), series.rate_name.c_str(), inj, row.filter.c_str(), row.scalar.c_str());
+                          mode.c_str(), rate_name.c_str(), inj, row.filter.c_str(), row.scalar.c_str());
             std::ofstream csv(name);
             csv << "t_s,theta_ref_deg,theta_est_deg,error_deg,bias_est_deg_s,bias_ref_deg_s,"
                    "theta_sigma_deg,in_mask\n";
@@ -376,8 +385,8 @@ int main(int argc, char** argv) {
   // ---- metrics table ------------------------------------------------------------------------
   std::ostringstream md;
   md << "| mode | rate | inj deg/s | filter | scalar | RMSE 100 s | max 100 s | RMSE all | max all |"
-        " bias conv s | still deg | start off | end off | repeat deg | dRMSE vs double | sat | ns/step |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        " bias conv s | still deg | start off | end off | repeat deg | dRMSE vs double | RMS diff vs double | sat | ns/step |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
     md << "| " << r.mode << " | " << r.rate << " | " << fmt(r.inject, "%+.1f") << " | " << r.filter << " | "
        << r.scalar << " | " << fmt(r.m.first.rmse) << " | " << fmt(r.m.first.max_abs, "%.2f") << " | "
@@ -385,7 +394,7 @@ int main(int argc, char** argv) {
        << (std::isnan(r.m.convergence_s) ? std::string("never") : fmt(r.m.convergence_s, "%.2f")) << " | "
        << fmt(r.m.still_noise_deg, "%.4f") << " | " << fmt(r.m.start_offset_deg, "%+.3f") << " | "
        << fmt(r.m.end_offset_deg, "%+.3f") << " | " << fmt(r.m.repeatability_deg, "%+.4f") << " | "
-       << fmt(r.rmse_vs_double, "%+.4f") << " | " << r.run.saturated << (r.run.failed ? "+" + std::to_string(r.run.failed) + " failed" : "")
+       << fmt(r.rmse_vs_double, "%+.4f") << " | " << fmt(r.rms_diff_vs_double, "%.4f") << " | " << r.run.saturated << (r.run.failed ? "+" + std::to_string(r.run.failed) + " failed" : "")
        << " | " << fmt(r.run.ns_per_step, "%.0f") << " |\n";
   }
   std::printf("\nmask: movement==1 && |oop_x_deg|<%.0f; first %.0f s and whole trial; still noise over [%.0f, %.0f) s;"
@@ -400,14 +409,14 @@ int main(int argc, char** argv) {
     std::ofstream csv(opt.output + "/metrics.csv");
     csv << "mode,rate,inject_deg_s,filter,scalar,rmse_first,max_first,rmse_all,max_all,bias_convergence_s,"
            "still_noise_deg,start_offset_deg,end_offset_deg,repeatability_deg,rmse_vs_double,saturated,failed,"
-           "ns_per_step,bias_ref_deg_s\n";
+           "ns_per_step,bias_ref_deg_s,rms_diff_vs_double\n";
     for (const Row& r : rows) {
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%s,%.2f,%s,%s,%.5f,%.4f,%.5f,%.4f,%.4f,%.6f,%.5f,%.5f,%.5f,%.5f,%zu,%zu,%.1f,%.5f\n",
+      std::snprintf(line, sizeof line, "%s,%s,%.2f,%s,%s,%.5f,%.4f,%.5f,%.4f,%.4f,%.6f,%.5f,%.5f,%.5f,%.5f,%zu,%zu,%.1f,%.5f,%.5f\n",
                     r.mode.c_str(), r.rate.c_str(), r.inject, r.filter.c_str(), r.scalar.c_str(), r.m.first.rmse,
                     r.m.first.max_abs, r.m.whole.rmse, r.m.whole.max_abs, r.m.convergence_s, r.m.still_noise_deg,
                     r.m.start_offset_deg, r.m.end_offset_deg, r.m.repeatability_deg, r.rmse_vs_double,
-                    r.run.saturated, r.run.failed, r.run.ns_per_step, r.bias_ref);
+                    r.run.saturated, r.run.failed, r.run.ns_per_step, r.bias_ref, r.rms_diff_vs_double);
       csv << line;
     }
   }

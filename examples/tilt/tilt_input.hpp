@@ -18,10 +18,15 @@
 //     from the accelerometer is wrong by about d under linear acceleration, and by the clipped
 //     part when |tan(phi)| exceeds the limit (the 2D model is then not valid).
 //  3. Accelerometer angle variance (rad^2), white part and motion part:
-//         r = (sigma_a / g)^2 + (motion_gain * d)^2, at most max_angle_sigma^2.       (3)
-//     Linear acceleration a_lin turns the gravity direction by up to |a_lin| / g; d is its
-//     observable lower bound. The same variance times g^2 is the per-axis variance of the
-//     gravity-projection measurement.
+//         r = (sigma_a^2 + (motion_gain | |a| - g |)^2) / |a_yz|^2,
+//     at most max_angle_sigma^2.                                                      (3)
+//     An error e perpendicular to the in-plane vector a_yz turns its angle by e / |a_yz|:
+//     sigma_a is the noise at rest, and linear acceleration a_lin adds up to |a_lin|, of which
+//     | |a| - g | is the observable lower bound. |a_yz| = g cos(phi) at rest, so the angle
+//     gets noisier as the x axis tilts out of the plane, and undefined at phi = 90 deg.
+//     The gravity-projection measurement (b) uses a_yz scaled to magnitude g (its magnitude
+//     says nothing about theta, and is g cos(phi), not g, under out-of-plane tilt), so the
+//     same variance times g^2 is its per-axis variance.
 #pragma once
 
 #include "tilt_params.hpp"
@@ -105,10 +110,11 @@ StepInput<Real> make_step_input(const ImuSample<Real>& s, Real dt, const TiltPar
 
   // (3): accel_noise is the noise of one delivered sample (the decimator lowers it when it
   // averages several).
-  const Real sigma_a = Real(p.accel_noise) / g;
-  in.r_white = sigma_a * sigma_a;
-  const Real mg = Real(p.motion_gain) * dev;
-  in.r_motion = mg * mg;
+  const Real yz2 = norm_yz * norm_yz > Real(1e-12) ? norm_yz * norm_yz : Real(1e-12);
+  const Real sigma_a = Real(p.accel_noise);
+  in.r_white = sigma_a * sigma_a / yz2;
+  const Real mg = Real(p.motion_gain) * dev * g;
+  in.r_motion = mg * mg / yz2;
   return in;
 }
 

@@ -6,6 +6,7 @@
 //   (a) angle    z = theta (the accelerometer angle atan2(a_y, a_z)),  H = [1, 0]
 //   (b) gravity  z = g [sin theta, cos theta] (accelerometer y and z),
 //                H = dh/dx = g [[cos theta, 0], [-sin theta, 0]]
+//                (evaluated in a frame turned by the predicted angle, see GravityMeasurement)
 // With stored values theta' = theta / A, b' = b / Bb, u' = u dt_nominal / A, z' = z / G and a
 // covariance scale c (tilt_units.hpp), the same equations become
 //   F' = [[1, -dt Bb / A], [0, 1]],  B' = [[dt / dt_nominal], [0]],  Q' = c diag(q / A^2, ...)
@@ -94,39 +95,59 @@ struct AngleMeasurement {
 
 /// (b) The gravity projection, for the EKF, UKF and hybrid: z = g [sin theta, cos theta].
 ///
-/// Covariance scale c = 4^k (q1_31: c = 2^12, k = 6): the UKF draws sigma points
-/// chi = x +- sqrt((n + lambda) c P), 2^k times the physical spread. With `center` set to the
-/// filter's mean x before the update, h evaluates
-///     h'(chi) = h(x) + 2^k [h(x + (chi - x) 2^-k) - h(x)],
-/// i.e. the physical-spread unscented transform with its deviations scaled by 2^k, so that
-/// S, Pxz (and hence K) come out in the stored (c-scaled) units, exactly as a linearisation
-/// would give them. The only term this does not map exactly is the second-order shift of the
-/// mean (2^k times too large), which is radial (even in chi - x) and so has zero cross
-/// covariance with the angle: it cannot move theta. At chi = x (the EKF) h' = h.
+/// Expressed in a frame turned by a reference angle theta_c (`center`, the predicted angle):
+///     h(x) = g [sin(theta - theta_c), cos(theta - theta_c)],   z_c = Rot(-theta_c) z
+/// (rotate_measurement()). Turning z and h by the same known rotation changes nothing in the
+/// filter (R is isotropic, so Rot R Rot^T = R), but it makes S nearly diagonal:
+/// [H^2 P + R, 0; 0, R] (tangential, radial). On fixed point this keeps the intermediate
+/// values of S^-1 Pxz (a triangular solve) at the size of the gain itself; in the sensor frame
+/// they reach sqrt(P / R) / 2 and overflow Q1.31 when P >> R.
+///
+/// Covariance scale c = 4^k (q1_31: c = 2^8, k = 4): the UKF draws sigma points
+/// chi = x +- sqrt((n + lambda) c P), 2^k times the physical spread. h then evaluates
+///     h'(chi) = h(x_c) + 2^k [h(x_c + (chi - x_c) 2^-k) - h(x_c)],
+/// the physical-spread unscented transform with its deviations scaled by 2^k, so that S and
+/// Pxz (and hence K) come out in the stored (c-scaled) units, as a linearisation would give
+/// them. The one term this does not map exactly is the second-order shift of the mean (2^k
+/// times too large), which is radial (even in chi - x_c) and has zero cross covariance with the
+/// angle: it cannot move theta. At chi = x_c (the EKF) h' = h.
 template <class T>
 struct GravityMeasurement {
   static constexpr int rows = 2;
   Units units{};
   T g = T(0);        ///< g / G: gravity in stored acceleration units
   T slope = T(0);    ///< g A / G: dz'/dtheta' at unit sin/cos
-  T center = T(0);   ///< the filter's mean angle, when units.spread_shift > 0
+  T center = T(0);   ///< theta_c: the frame angle (stored units)
   Eigen::Matrix<T, 2, 2> r = Eigen::Matrix<T, 2, 2>::Identity();
 
   GravityMeasurement() = default;
   GravityMeasurement(double gravity, const Units& u)
       : units(u), g(T(gravity / u.accel)), slope(T(gravity * u.angle / u.accel)) {}
 
+  /// z_c = Rot(-theta_c) z for a measurement z in the sensor frame (stored units).
+  Eigen::Matrix<T, 2, 1> rotate_measurement(const Eigen::Matrix<T, 2, 1>& z) const {
+    T s, c;
+    TiltUnits<T>::sin_cos(center, units, s, c);
+    Eigen::Matrix<T, 2, 1> out;
+    out(0) = z(0) * c - z(1) * s;
+    out(1) = z(1) * c + z(0) * s;
+    return out;
+  }
+
   Eigen::Matrix<T, 2, 1> h(const TiltState<T>& x) const {
-    if (units.spread_shift <= 0) return project(x(0));
-    const T delta = (x(0) - center) * T(1.0 / static_cast<double>(1L << units.spread_shift));
-    const Eigen::Matrix<T, 2, 1> at_center = project(center);
-    Eigen::Matrix<T, 2, 1> d = project(center + delta) - at_center;
+    const T delta = x(0) - center;
+    if (units.spread_shift <= 0) return project(delta);
+    // h(x_c) = g [0, 1]; add 2^k times the deviation at the physical spread.
+    const T pulled = delta * T(1.0 / static_cast<double>(1L << units.spread_shift));
+    Eigen::Matrix<T, 2, 1> d = project(pulled);
+    d(1) = d(1) - g;
     for (int k = 0; k < units.spread_shift; ++k) d = d + d;
-    return at_center + d;
+    d(1) = d(1) + g;
+    return d;
   }
   Eigen::Matrix<T, 2, 2> jacobian(const TiltState<T>& x) const {
     T s, c;
-    TiltUnits<T>::sin_cos(x(0), units, s, c);
+    TiltUnits<T>::sin_cos(x(0) - center, units, s, c);
     Eigen::Matrix<T, 2, 2> m;
     m(0, 0) = slope * c;
     m(0, 1) = T(0);

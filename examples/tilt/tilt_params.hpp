@@ -30,6 +30,13 @@ struct TiltParams {
   /// range of the fixed-point formats; its effect on double is below 0.01 deg RMSE.
   double max_angle_sigma = 5.0 * 3.14159265358979323846 / 180.0;
 
+  /// Upper limit of the angle's own standard deviation in P (rad): process noise that would
+  /// take P_theta beyond it is not added (a variance ceiling, as in PX4's EKF2). Beyond a few
+  /// degrees the accelerometer (at most max_angle_sigma) re-anchors the angle within a few
+  /// steps anyway; the ceiling keeps P, S and the UKF's sigma points inside the range of q1_31
+  /// and q16_16.
+  double max_angle_state_sigma = 5.0 * 3.14159265358979323846 / 180.0;
+
   // --- 2D kinematics ---------------------------------------------------------------------
   /// The in-plane angle rate is gyr_x - tan(phi) (gyr_y sin(theta) + gyr_z cos(theta)), phi the
   /// out-of-plane tilt of the sensor x axis (exact 2D kinematics). tan(phi) comes from the

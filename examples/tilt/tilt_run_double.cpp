@@ -4,7 +4,7 @@
 
 namespace tilt {
 RunOutput run_double(FilterKind k, const std::vector<StepInput<double>>& in, const TiltParams& p,
-                 double dt_nominal) {
-  return run_filter_kind<double>(k, in, p, dt_nominal);
+                 const RateConfig& rate) {
+  return run_filter_kind<double>(k, in, p, rate);
 }
 } // namespace tilt

@@ -3,7 +3,7 @@
 
 namespace tilt {
 RunOutput run_q1_31(FilterKind k, const std::vector<StepInput<double>>& in, const TiltParams& p,
-                 double dt_nominal) {
-  return run_filter_kind<microkf::q1_31>(k, in, p, dt_nominal);
+                 const RateConfig& rate) {
+  return run_filter_kind<microkf::q1_31>(k, in, p, rate);
 }
 } // namespace tilt

@@ -99,7 +99,7 @@ class TiltRunner {
   TiltRunner(const TiltParams& params, double dt_nominal,
              const microkf::FilterOptions& options = microkf::FilterOptions{})
       : params_(params),
-        units_(TiltUnits<T>::make(dt_nominal)),
+        units_(TiltUnits<T>::make(dt_nominal, params.gravity)),
         filter_(make_filter(options)),
         gravity_(params.gravity, units_) {
     // Unit conversions, formed once in double (stored = SI / unit; covariances times c).
@@ -109,8 +109,10 @@ class TiltRunner {
     k_angle_var_ = Real(c / (A * A));
     k_bias_var_rate_ = Real(c * kb * kb);
     k_input_ = Real(units_.dt_nominal / A);
-    k_accel_ = Real(1.0 / G);
+    k_accel_ = Real(g / G);
     k_accel_var_ = Real(c * g * g / (G * G));
+    const double cap = params.max_angle_state_sigma / A;
+    angle_var_cap_ = T(c * cap * cap);
   }
 
   /// One sample: equations (1)-(3) of tilt_input.hpp, then step(StepInput).
@@ -136,6 +138,10 @@ class TiltRunner {
     process_.q.setZero();
     process_.q(0, 0) = release(pending_q_angle_);
     process_.q(1, 1) = release(pending_q_bias_);
+    // Variance ceiling of the angle (TiltParams::max_angle_state_sigma): add no more than the
+    // room left below it; the excess is dropped, not carried over.
+    const T room = angle_var_cap_ - filter_.P()(0, 0);
+    if (process_.q(0, 0) > room) process_.q(0, 0) = room > T(0) ? room : T(0);
     Eigen::Matrix<T, 1, 1> u;
     u(0) = T(k_input_ * in.rate);
     microkf::Status predicted;
@@ -158,15 +164,19 @@ class TiltRunner {
       R(0) = T(k_angle_var_ * r_angle);
       updated = filter_.update(AngleMeasurement<T>::H(), R, z).status;
     } else {
-      // (b) z = g [sin theta, cos theta]: per-axis variance g^2 r (tilt_input.hpp, (3)).
+      // (b) z = g [sin theta, cos theta]: the in-plane accelerometer scaled to magnitude g
+      // (tilt_input.hpp, (3)), per-axis variance g^2 r.
+      using std::sqrt;
+      const Real norm = sqrt(in.acc_y * in.acc_y + in.acc_z * in.acc_z);
+      const Real k = norm > Real(0) ? k_accel_ / norm : Real(0);
       Eigen::Matrix<T, 2, 1> z;
-      z(0) = T(k_accel_ * in.acc_y);
-      z(1) = T(k_accel_ * in.acc_z);
+      z(0) = T(k * in.acc_y);
+      z(1) = T(k * in.acc_z);
       gravity_.r.setZero();
       gravity_.r(0, 0) = T(k_accel_var_ * r_angle);
       gravity_.r(1, 1) = gravity_.r(0, 0);
-      gravity_.center = filter_.x()(0);
-      updated = filter_.update(gravity_, z).status;
+      gravity_.center = filter_.x()(0);  // the frame of the update: the predicted angle
+      updated = filter_.update(gravity_, gravity_.rotate_measurement(z)).status;
     }
 
     // ---- keep the angle within one turn ----------------------------------------------------
@@ -239,6 +249,7 @@ class TiltRunner {
   Real k_angle_ = 0, k_angle_var_ = 0, k_bias_var_rate_ = 0, k_input_ = 0, k_accel_ = 0,
        k_accel_var_ = 0;
   Real last_dt_ = 0;
+  T angle_var_cap_ = T(0);
   Real pending_q_angle_ = 0;
   Real pending_q_bias_ = 0;
   bool initialised_ = false;

@@ -11,17 +11,17 @@
 // state must cover +-180 deg. The units below put every quantity where the type resolves it:
 //
 //   quantity            double/float   q16_16              q1_31
-//   angle theta         1 rad          0.01 deg            2 pi rad (one turn; |theta| <= 1/2)
-//   gyro bias b         1 rad/s        0.1 deg/s           2 pi rad/s
+//   angle theta         1 rad          2^-11 rad           2 pi rad (one turn; |theta| <= 1/2)
+//   gyro bias b         1 rad/s        2^-9 rad/s          16 pi rad/s (8 turns/s)
 //   gyro input u        angle unit per nominal step (so B = dt / dt_nominal = 1 at the nominal
 //                       rate: dt itself is never quantised into the gyro integration)
-//   acceleration        1 m/s^2        0.01 m/s^2          8 g (so g * dh/dtheta = 0.785 < 1)
-//   covariance scale c  1              1                   2^12
+//   acceleration        1 m/s^2        2^-6 m/s^2          2 pi g / 0.999 (dz'/dtheta' <= 0.999)
+//   covariance scale c  1              1/2                 2^8
 //
 // The covariance scale c multiplies P0, Q and R alike. The Kalman gain K = P H^T (H P H^T + R)^-1
 // and hence every estimate of the KF and EKF are invariant to it (P, Q, R -> cP, cQ, cR leaves K
 // unchanged), so c only moves the covariances up into the resolved range of q1_31: without it
-// the steady-state angle variance (0.01 deg / 360 deg)^2 = 7.7e-10 would be 1.6 LSB. NIS and any
+// the steady-state angle variance (0.012 deg / 360 deg)^2 = 1.1e-9 would be 2.4 LSB. NIS and any
 // innovation gate scale as 1/c. The UKF draws its sigma points from the stored P, so with c != 1
 // its points spread sqrt(c) times wider than the physical uncertainty; the gravity measurement
 // model undoes that for c = 4^k (tilt_model.hpp), so the UKF sees the physical spread too.
@@ -63,9 +63,10 @@ constexpr double kPi = 3.14159265358979323846;
 /// Primary template: IEEE float and double, SI units.
 template <class T>
 struct TiltUnits {
-  static constexpr Units make(double dt_nominal) {
+  static constexpr Units make(double dt_nominal, double gravity) {
     Units u{};
     u.dt_nominal = dt_nominal;
+    (void)gravity;
     return u;
   }
   /// Half a turn in stored angle units (the wrap limit).

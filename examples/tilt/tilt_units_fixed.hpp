@@ -7,9 +7,17 @@
 //   (< 32,768 with P added), steady-state P_theta ~ 0.06 (4,000 LSB), process noise per step
 //   ~1e-4 (6 LSB: accumulated to >= 16 LSB before it is added, see tilt_runner.hpp).
 // q1_31 (resolution 2^-31, range [-1, 1)):
-//   angle 2 pi rad (one turn, wrapped to +-1/2), bias 2 pi rad/s, accel 8 g, covariance scale
-//   2^12. Sizes: R from 2.7e-3 to the cap 0.79, steady-state P_theta ~ 3e-6 (7,000 LSB),
-//   process noise per step ~5e-9 (10 LSB, accumulated to >= 16 LSB).
+//   angle 2 pi rad (one turn, wrapped to +-1/2), bias 16 pi rad/s, accel 2 pi g / 0.999,
+//   covariance scale 2^8. Why these: in stored units every Kalman gain must stay below 1, and
+//   the gain times the measurement slope is P / (P + R / H^2) < 1. For the gravity measurement
+//   the slope dz'/dtheta' = g A / G must itself be below 1, so it is set to 0.999 (G = 2 pi g /
+//   0.999, accelerations up to 6.3 g) and the angle gain stays below 1 whenever
+//   P / (P + R / H^2) < 0.999, which the variance ceiling guarantees. The bias gain
+//   dK_b/dtheta reaches sqrt(P_b0 / R) / 2 = 5.6 /s at start-up (P_b0 = (3 deg/s)^2, R =
+//   (0.27 deg)^2): a bias unit of 8 turns/s keeps it at 0.7. Sizes: R of the angle from 1.4e-4 to the cap 0.049, steady-state P_theta ~ 3e-7
+//   (600 LSB), process noise per step ~3e-10 (0.6 LSB: accumulated to >= 16 LSB). The scale is
+//   bounded from above by the UKF: sigma points theta +- sqrt(3 c P_theta) at the 5 deg
+//   ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1).
 #pragma once
 
 #include "tilt_units.hpp"
@@ -24,11 +32,12 @@ namespace tilt {
 template <>
 struct TiltUnits<microkf::q16_16> {
   using T = microkf::q16_16;
-  static constexpr Units make(double dt_nominal) {
+  static constexpr Units make(double dt_nominal, double gravity) {
     Units u{};
     u.angle = 1.0 / 2048.0;
     u.bias = 1.0 / 512.0;
     u.accel = 1.0 / 64.0;
+    (void)gravity;
     u.cov_scale = 0.5;
     u.min_noise = 16.0 / 65536.0;
     u.dt_nominal = dt_nominal;
@@ -53,13 +62,13 @@ struct TiltUnits<microkf::q16_16> {
 template <>
 struct TiltUnits<microkf::q1_31> {
   using T = microkf::q1_31;
-  static constexpr Units make(double dt_nominal) {
+  static constexpr Units make(double dt_nominal, double gravity) {
     Units u{};
     u.angle = 2.0 * kPi;
-    u.bias = 2.0 * kPi;
-    u.accel = 8.0 * 9.80665;
-    u.cov_scale = 4096.0;
-    u.spread_shift = 6; // sqrt(4096) = 2^6: see GravityMeasurement
+    u.bias = 16.0 * kPi;
+    u.accel = 2.0 * kPi * gravity / 0.999;
+    u.cov_scale = 256.0;
+    u.spread_shift = 4; // sqrt(256) = 2^4: see GravityMeasurement
     u.min_noise = 16.0 / 2147483648.0;
     u.dt_nominal = dt_nominal;
     return u;
