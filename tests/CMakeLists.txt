@@ -43,3 +43,10 @@ microkf_add_test(test_fixed_trig test_fixed_trig.cpp)
 microkf_add_test(test_counted test_counted.cpp)
 microkf_add_test(test_scalar_eigen test_scalar_eigen.cpp)
 microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)
+
+# Reliability (docs/reliability.md): the bad-input matrix on every filter and scalar.
+microkf_add_test(test_bad_input_kf test_bad_input_kf.cpp)
+microkf_add_test(test_bad_input_ekf test_bad_input_ekf.cpp)
+microkf_add_test(test_bad_input_ukf test_bad_input_ukf.cpp)
+# Monte-Carlo NEES/NIS consistency (500 runs of 200 steps per filter and scalar).
+microkf_add_test(test_consistency_linear test_consistency_linear.cpp)
