@@ -238,9 +238,9 @@ ESTIMATE_SIZE = 12
 class StepRunner:
     """The firmware after its reset code, with the filter seam called directly."""
 
-    def __init__(self, elf: str):
+    def __init__(self, elf: str, mode: str = "block", counting: bool = True):
         self.fw = Firmware.load(elf)
-        self.emu = M0Emulator(self.fw)
+        self.emu = M0Emulator(self.fw, mode=mode, counting=counting)
         self.emu.run_reset("main")
         # Calls run on a fresh frame below main's; the buffers sit above that frame.
         top = self.emu.reg("sp") & ~7
@@ -257,18 +257,52 @@ class StepRunner:
         used = self.emu.stack_used(self.stack_low, self.call_sp) if measure_stack else 0
         return r0, counts, used
 
-    def sample(self, raw):
+    def ram(self) -> bytes:
+        return self.emu.read(RAM_BASE, RAM_SIZE)
+
+    def set_ram(self, image: bytes):
+        """Between two samples the whole filter state lives in RAM: copying it moves a runner
+        to the same point of the recording."""
+        self.emu.write(RAM_BASE, image)
+
+    def sample(self, raw, measure=True, profile=None):
+        """One sample through the seam (counts are zero on a runner without counting)."""
         self.emu.write(self.buffers, struct.pack("<6h", *raw))
-        _, load, stack_load = self.call("microkf_fw_load", self.buffers, measure_stack=True)
-        _, step, stack_step = self.call("microkf_fw_step", measure_stack=True)
+        _, load, stack_load = self.call("microkf_fw_load", self.buffers, measure_stack=measure)
+        self.emu.profile = profile
+        _, step, stack_step = self.call("microkf_fw_step", measure_stack=measure)
+        self.emu.profile = None
         out = self.buffers + 16
-        _, read, _ = self.call("microkf_fw_read", out)
+        self.call("microkf_fw_read", out)
         estimate = struct.unpack("<3i", self.emu.read(out, ESTIMATE_SIZE))
         words_at = self.buffers + 32
         n, _, _ = self.call("microkf_fw_state_words", words_at)
         words = struct.unpack(f"<{n}I", self.emu.read(words_at, 4 * n))
-        return {"load": load, "step": step, "read": read, "stack": max(stack_load, stack_step),
+        return {"load": load, "step": step, "stack": max(stack_load, stack_step),
                 "estimate": estimate, "state": words}
+
+
+def demangle(names):
+    """C++ names made readable (c++filt from binutils), unchanged if it is missing."""
+    for tool in ("arm-none-eabi-c++filt", "c++filt"):
+        try:
+            out = subprocess.run([tool], input="\n".join(names), capture_output=True,
+                                 text=True, check=True).stdout.splitlines()
+            if len(out) == len(names):
+                return out
+        except (OSError, subprocess.CalledProcessError):
+            continue
+    return list(names)
+
+
+def measured_indices(n: int, count: int, first: int) -> set[int]:
+    """Samples whose cost is measured: 1..first (sample 0 only initialises the filter) and
+    `count` more spread evenly over the run, so rest and motion are both represented."""
+    chosen = set(range(1, min(first + 1, n)))
+    if n > 1 and count > 0:
+        for k in range(count):
+            chosen.add(1 + (k * (n - 2)) // max(count - 1, 1))
+    return {i for i in chosen if 0 < i < n}
 
 
 def run_step(args):
@@ -276,7 +310,8 @@ def run_step(args):
     if args.max_samples:
         samples = samples[:args.max_samples]
     os.makedirs(args.out, exist_ok=True)
-    results, failures = [], []
+    results, failures, profiles = [], [], {}
+    measured = measured_indices(len(samples), args.measured, args.repeat_check)
     for elf in args.elf:
         name = variant_name(elf)
         t0 = time.time()
@@ -285,40 +320,59 @@ def run_step(args):
             exe = build_host_reference(elf, args.host_dir, args.cxx)
             if exe:
                 expected = host_output(exe, args.samples, "state").splitlines()[:len(samples)]
-        runner = StepRunner(elf)
-        steps, loads, stack, mismatches, first_mismatch = [], [], 0, 0, None
+        # Two emulators of the same ELF: `runner` advances through every sample at full speed
+        # (no hooks); at each measured sample its RAM is copied into `counter`, which runs that
+        # one sample with the cycle model.
+        runner = StepRunner(elf, counting=False)
+        counter = StepRunner(elf)
+        steps, loads, stack, mismatches, first_mismatch = {}, {}, 0, 0, None
+        snapshots = {}
+        profile: dict[str, list[int]] = {}
         for i, raw in enumerate(samples):
-            r = runner.sample(raw)
-            steps.append(r["step"])
-            loads.append(r["load"])
-            stack = max(stack, r["stack"])
+            if i in measured:
+                image = runner.ram()
+                if len(snapshots) < args.repeat_check:
+                    snapshots[i] = image
+                counter.set_ram(image)
+                c = counter.sample(raw, True, profile)
+                steps[i] = c["step"]
+                loads[i] = c["load"]
+                stack = max(stack, c["stack"])
+            r = runner.sample(raw, False)
+            if i in measured and c["state"] != r["state"]:
+                failures.append(f"{name}: the counting emulator diverged at sample {i}")
             if expected is not None:
                 got = " ".join(f"{w:08x}" for w in r["state"])
                 if i >= len(expected) or got != expected[i]:
                     mismatches += 1
                     if first_mismatch is None:
                         first_mismatch = (i, got, expected[i] if i < len(expected) else None)
-        # Determinism: a fresh emulator on the first samples must give identical counts.
-        again = StepRunner(elf)
-        deterministic = all(vars(again.sample(raw)["step"]) == vars(steps[i])
-                            for i, raw in enumerate(samples[:args.repeat_check]))
+        # Determinism and the block-level model: a third emulator hooking every instruction
+        # must reproduce the counts of the first measured samples exactly.
+        again = StepRunner(elf, mode="instruction")
+        deterministic = True
+        for i, image in snapshots.items():
+            again.set_ram(image)
+            if vars(again.sample(samples[i], True)["step"]) != vars(steps[i]):
+                deterministic = False
         mem = runner.fw.memory_report()
-        scalar = name.rsplit("_", 2)[-1] if "_" in name else name
         scalar = next((s for s in ("q16_16", "q1_31", "float", "double") if name.endswith(s)),
-                      scalar)
-        n = len(steps)
+                      name)
+        cs = list(steps.values())
+        n = len(cs)
+        mean_cycles = sum(c.cycles for c in cs) / n
         row = {
-            "variant": name, "scalar": scalar, "samples": n,
-            "step_instructions_mean": round(sum(c.instructions for c in steps) / n, 1),
-            "step_instructions_max": max(c.instructions for c in steps),
-            "step_cycles_mean": round(sum(c.cycles for c in steps) / n, 1),
-            "step_cycles_max": max(c.cycles for c in steps),
-            "step_cycles_min": min(c.cycles for c in steps),
-            "step_cycles_1ws_mean": round(sum(c.cycles_1ws for c in steps) / n, 1),
-            "load_cycles_mean": round(sum(c.cycles for c in loads) / n, 1),
-            "step_us_at_32mhz": round(sum(c.cycles for c in steps) / n / CLOCK_HZ * 1e6, 1),
-            "cpu_load_26hz_percent": round(sum(c.cycles for c in steps) / n / CLOCK_HZ * RATE_HZ * 100, 3),
-            "vs_paper": round(PAPER_CYCLES / (sum(c.cycles for c in steps) / n), 1),
+            "variant": name, "scalar": scalar, "samples": len(samples), "measured": n,
+            "step_instructions_mean": round(sum(c.instructions for c in cs) / n, 1),
+            "step_instructions_max": max(c.instructions for c in cs),
+            "step_cycles_mean": round(mean_cycles, 1),
+            "step_cycles_max": max(c.cycles for c in cs),
+            "step_cycles_min": min(c.cycles for c in cs),
+            "step_cycles_1ws_mean": round(sum(c.cycles_1ws for c in cs) / n, 1),
+            "load_cycles_mean": round(sum(c.cycles for c in loads.values()) / n, 1),
+            "step_us_at_32mhz": round(mean_cycles / CLOCK_HZ * 1e6, 1),
+            "cpu_load_26hz_percent": round(mean_cycles / CLOCK_HZ * RATE_HZ * 100, 3),
+            "vs_paper": round(PAPER_CYCLES / mean_cycles, 2),
             "text": mem["text"], "data": mem["data"], "bss": mem["bss"], "flash": mem["flash"],
             "ram_static": mem["ram_static"], "stack_step_max": stack,
             "ram_total": mem["ram_static"] + stack,
@@ -326,12 +380,18 @@ def run_step(args):
             "deterministic": deterministic, "seconds": round(time.time() - t0, 1),
         }
         results.append(row)
+        top = sorted(profile.items(), key=lambda kv: -kv[1][1])[:args.profile_top]
+        names = demangle([f for f, _ in top])
+        profiles[name] = [{"function": names[k], "instructions": round(v[0] / n, 1),
+                           "cycles": round(v[1] / n, 1)} for k, (_, v) in enumerate(top)]
+        host = ("bit-identical" if expected is not None and not mismatches else
+                (f"{mismatches} of {len(samples)} states differ" if expected is not None
+                 else "not compared"))
         print(f"  {name}: step {row['step_cycles_mean']:.0f} cycles mean "
-              f"({row['step_cycles_min']}-{row['step_cycles_max']}), "
-              f"{row['step_instructions_mean']:.0f} instructions, flash {row['flash']} B, "
-              f"RAM {row['ram_static']} B + stack {stack} B, "
-              f"host {'bit-identical' if expected is not None and not mismatches else ('%d mismatches' % mismatches if expected is not None else 'not compared')}, "
-              f"{row['seconds']} s")
+              f"({row['step_cycles_min']}-{row['step_cycles_max']}) over {n} measured samples, "
+              f"{row['step_instructions_mean']:.0f} instructions; load {row['load_cycles_mean']:.0f}; "
+              f"flash {row['flash']} B, RAM {row['ram_static']} B + stack {stack} B; host {host}; "
+              f"{row['seconds']} s", flush=True)
         if expected is not None and mismatches:
             i, got, want = first_mismatch
             failures.append(f"{name}: state differs from the host build at sample {i}: "
@@ -341,10 +401,18 @@ def run_step(args):
     write_csv(os.path.join(args.out, "steps.csv"), results)
     with open(os.path.join(args.out, "steps.json"), "w") as f:
         json.dump({"clock_hz": CLOCK_HZ, "rate_hz": RATE_HZ, "paper_cycles": PAPER_CYCLES,
-                   "samples_file": os.path.basename(args.samples), "variants": results}, f,
-                  indent=2)
+                   "samples_file": os.path.basename(args.samples), "variants": results,
+                   "profiles": profiles}, f, indent=2)
     with open(os.path.join(args.out, "steps.md"), "w") as f:
         f.write(steps_markdown(results))
+    with open(os.path.join(args.out, "profiles.md"), "w") as f:
+        for name, rows in profiles.items():
+            f.write(f"### {name}: cycles per step by function (self, mean)\n\n"
+                    "| function | instructions | cycles |\n|---|---:|---:|\n")
+            for r in rows:
+                fn = r["function"] if len(r["function"]) < 90 else r["function"][:87] + "..."
+                f.write(f"| `{fn}` | {r['instructions']:.0f} | {r['cycles']:.0f} |\n")
+            f.write("\n")
     print(steps_markdown(results))
     for msg in failures:
         print("FAIL:", msg)
@@ -544,7 +612,11 @@ def main():
         s.add_argument("--cxx", default=os.environ.get("CXX", "c++"))
         s.add_argument("--max-samples", type=int, default=0)
         if name == "step":
-            s.add_argument("--repeat-check", type=int, default=20)
+            s.add_argument("--repeat-check", type=int, default=4,
+                           help="first samples re-run per instruction as the determinism check")
+            s.add_argument("--measured", type=int, default=64,
+                           help="samples (spread over the run) whose cost is measured")
+            s.add_argument("--profile-top", type=int, default=12)
         else:
             s.add_argument("--max-instructions", type=int, default=200_000_000)
     for name in ("report", "goals"):

@@ -31,7 +31,7 @@ from capstone import CS_ARCH_ARM, CS_MODE_MCLASS, CS_MODE_THUMB, Cs
 from capstone import arm_const as cs_arm
 from elftools.elf.elffile import ELFFile
 from elftools.elf.sections import SymbolTableSection
-from unicorn import UC_ARCH_ARM, UC_HOOK_CODE, UC_HOOK_MEM_READ, UC_MODE_MCLASS, UC_MODE_THUMB, Uc
+from unicorn import UC_ARCH_ARM, UC_HOOK_BLOCK, UC_HOOK_CODE, UC_HOOK_MEM_READ, UC_MODE_MCLASS, UC_MODE_THUMB, Uc
 from unicorn import UcError
 from unicorn import arm_const as uc_arm
 
@@ -206,7 +206,13 @@ class Peripherals:
 
 
 class M0Emulator:
-    def __init__(self, firmware: Firmware, peripherals: Peripherals | None = None):
+    """mode "block" (default) weights whole translated blocks at once (a block is straight-line
+    code whose only possible branch is its last instruction, so the totals are the same as per
+    instruction, several times faster); mode "instruction" hooks every instruction (the
+    reference, used by the self-check)."""
+
+    def __init__(self, firmware: Firmware, peripherals: Peripherals | None = None,
+                 mode: str = "block", counting: bool = True):
         self.fw = firmware
         self.uc = Uc(UC_ARCH_ARM, UC_MODE_THUMB | UC_MODE_MCLASS)
         self.uc.ctl_set_cpu_model(uc_arm.UC_CPU_ARM_CORTEX_M0)
@@ -226,10 +232,38 @@ class M0Emulator:
         self.total = Counts()
         self.stopped_by_device = False   # a device model ended the run (emu_stop)
         self._decoded: dict[int, tuple[int, int, int]] = {}
-        self._pending: tuple[int, int] | None = None   # (address after, ) of a cond. branch
-        self.uc.hook_add(UC_HOOK_CODE, self._on_code)
-        self.uc.hook_add(UC_HOOK_MEM_READ, self._on_flash_read, begin=FLASH_BASE,
-                         end=FLASH_BASE + FLASH_SIZE - 1)
+        self._pending: int | None = None   # fall-through address of the last conditional branch
+        self._blocks: dict[int, tuple[int, int, int, int]] = {}
+        if mode not in ("instruction", "block"):
+            raise ValueError(mode)
+        self.mode = mode
+        self.profile: dict[str, list[int]] | None = None   # function -> [instructions, cycles]
+        self._functions = sorted((addr & ~1, size, name) for name, (addr, size)
+                                 in firmware.symbols.items() if size and addr >= FLASH_BASE)
+        self._function_starts = [f[0] for f in self._functions]
+        # Without counting the firmware runs at full emulator speed (no hooks), e.g. to advance
+        # the filter through samples whose cost is not measured. Hooks are fixed for the life of
+        # the emulator: Unicorn compiles them into its translated code, and flushing that is slow.
+        self.counting = counting
+        if counting:
+            self._install_hooks()
+
+    def _install_hooks(self):
+        if self.mode == "instruction":
+            self.uc.hook_add(UC_HOOK_CODE, self._on_code)
+        else:
+            self.uc.hook_add(UC_HOOK_BLOCK, self._on_block)
+        self.uc.hook_add(UC_HOOK_MEM_READ, self._on_flash_read,
+                         begin=FLASH_BASE, end=FLASH_BASE + FLASH_SIZE - 1)
+
+    def function_at(self, address: int) -> str:
+        import bisect
+        i = bisect.bisect_right(self._function_starts, address) - 1
+        if i >= 0:
+            start, size, name = self._functions[i]
+            if address < start + size:
+                return name
+        return f"?{address:#x}"
 
     # --- hooks -------------------------------------------------------------------------
     def _mmio_read(self, uc, offset, size, base):
@@ -265,6 +299,49 @@ class M0Emulator:
             self._pending = address + isize
         elif kind == _ALWAYS_TAKEN:
             total.taken_branches += 1
+
+    def _block_cost(self, address: int, size: int):
+        """(instructions, base cycles, always-taken branches, conditional-branch fall-through
+        address or 0) of the block [address, address + size)."""
+        count = cycles = taken = 0
+        fallthrough = 0
+        end = address + size
+        pc = address
+        while pc < end:
+            base, kind, isize = self._decoded.get(pc) or self._decode(pc)
+            count += 1
+            cycles += base
+            if kind == _ALWAYS_TAKEN:
+                taken += 1
+            if kind == _COND_BRANCH:
+                if pc + isize != end:
+                    raise EmulationError(f"conditional branch inside a block at {pc:#x}")
+                fallthrough = pc + isize
+            pc += isize
+        entry = (count, cycles, taken, fallthrough)
+        self._blocks[(address, size)] = entry
+        return entry
+
+    def _on_block(self, uc, address, size, user):
+        total = self.total
+        if self._pending is not None:
+            if address != self._pending:
+                total.cycles += 1
+                total.taken_branches += 1
+            self._pending = None
+        entry = self._blocks.get((address, size))
+        if entry is None:
+            entry = self._block_cost(address, size)
+        count, cycles, taken, fallthrough = entry
+        total.instructions += count
+        total.cycles += cycles
+        if self.profile is not None:
+            slot = self.profile.setdefault(self.function_at(address), [0, 0])
+            slot[0] += count
+            slot[1] += cycles
+        total.taken_branches += taken
+        if fallthrough:
+            self._pending = fallthrough
 
     def _on_flash_read(self, uc, access, address, size, value, user):
         self.total.flash_loads += 1

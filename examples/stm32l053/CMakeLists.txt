@@ -38,6 +38,18 @@ endfunction()
 
 microkf_stm32l053_variant(integrator_float variant_integrator_float.cpp)
 
+# The tilt filter (examples/tilt) in every filter x scalar pair the MCU can run.
+set(MICROKF_FIRMWARE_FILTERS kf ekf ukf hybrid CACHE STRING "Tilt filters built as firmware")
+set(MICROKF_FIRMWARE_SCALARS float q16_16 q1_31 CACHE STRING "Scalars built as firmware")
+if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_runner.hpp")
+  foreach(_filter IN LISTS MICROKF_FIRMWARE_FILTERS)
+    foreach(_scalar IN LISTS MICROKF_FIRMWARE_SCALARS)
+      microkf_stm32l053_variant(${_filter}_${_scalar} variant_tilt.cpp
+        MICROKF_FW_FILTER=${_filter} MICROKF_FW_SCALAR=${_scalar})
+    endforeach()
+  endforeach()
+endif()
+
 get_property(_manifest GLOBAL PROPERTY MICROKF_FIRMWARE_MANIFEST)
 file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/microkf_firmware_variants.json"
   CONTENT "{\n${_manifest}  \"\": {}\n}\n")
