@@ -50,3 +50,5 @@ microkf_add_test(test_bad_input_ekf test_bad_input_ekf.cpp)
 microkf_add_test(test_bad_input_ukf test_bad_input_ukf.cpp)
 # Monte-Carlo NEES/NIS consistency (500 runs of 200 steps per filter and scalar).
 microkf_add_test(test_consistency_linear test_consistency_linear.cpp)
+microkf_add_test(test_consistency_tilt test_consistency_tilt.cpp)
+target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
