@@ -59,6 +59,7 @@ struct Options {
   double motion_gain = std::nan("");
   double model_error_gain = std::nan("");
   double bias_random_walk_deg = std::nan("");
+  double min_bias_sigma_deg = std::nan("");
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -78,7 +79,7 @@ void usage() {
       "                 [--noise-window T0,T1] [--calibration-window T0,T1]\n"
       "                 [--still-window T0,T1] [--end-rest T0,T1] [--first T] [--rest-end T]\n"
       "  sensitivity: [--max-angle-sigma DEG] [--max-state-sigma DEG] [--motion-gain K]\n"
-      "               [--model-error-gain K] [--bias-random-walk DEG_PER_S_SQRT_S]\n");
+      "               [--model-error-gain K] [--bias-random-walk DEG_PER_S_SQRT_S] [--min-bias-sigma DEG_PER_S]\n");
 }
 
 bool parse_window(const std::string& v, double& a, double& b) {
@@ -167,6 +168,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.motion_gain = std::atof(value().c_str());
     } else if (a == "--model-error-gain") {
       o.model_error_gain = std::atof(value().c_str());
+    } else if (a == "--min-bias-sigma") {
+      o.min_bias_sigma_deg = std::atof(value().c_str());
     } else if (a == "--bias-random-walk") {
       o.bias_random_walk_deg = std::atof(value().c_str());
     } else if (a == "--help" || a == "-h") {
@@ -250,6 +253,7 @@ int main(int argc, char** argv) {
   if (!std::isnan(opt.motion_gain)) base.motion_gain = opt.motion_gain;
   if (!std::isnan(opt.model_error_gain)) base.model_error_gain = opt.model_error_gain;
   if (!std::isnan(opt.bias_random_walk_deg)) base.bias_random_walk = opt.bias_random_walk_deg / kDeg;
+  if (!std::isnan(opt.min_bias_sigma_deg)) base.min_bias_sigma = opt.min_bias_sigma_deg / kDeg;
   std::printf("input: %s (%zu samples, %.1f s, dt %.4f ms)\n", opt.input.c_str(), rec.size(),
               rec.t.back() - rec.t.front(), noise.dt * 1e3);
   std::printf("rest noise over [%.1f, %.1f) s (%zu samples):\n", noise.begin, noise.end, noise.samples);

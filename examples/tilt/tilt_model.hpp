@@ -36,19 +36,20 @@ using TiltInputVector = Eigen::Matrix<T, 1, 1>;
 /// The runner sets dt and Q before each predict (time-varying model).
 template <class T>
 struct TiltProcess {
-  T b_in = T(1);    ///< B'(0): dt / dt_nominal
-  T f_bias = T(0);  ///< F'(0,1): -dt Bb / A
+  T one = TiltUnits<T>::clamped(1.0);  ///< F'(0,0) = F'(1,1) (1 - 2^-31 on q1_31)
+  T b_in = one;      ///< B'(0): dt / dt_nominal
+  T f_bias = T(0);   ///< F'(0,1): -dt Bb / A
   TiltMatrix<T> q = TiltMatrix<T>::Zero();
 
   void set_dt(double dt, const Units& u) {
-    b_in = T(dt / u.dt_nominal);
-    f_bias = T(-dt * u.bias / u.angle);
+    b_in = TiltUnits<T>::clamped(dt / u.dt_nominal);
+    f_bias = TiltUnits<T>::clamped(-dt * u.bias / u.angle);
   }
 
   TiltState<T> f(const TiltState<T>& x, const TiltInputVector<T>& u, const T& /*dt*/) const {
     TiltState<T> next;
-    next(0) = x(0) + b_in * u(0) + f_bias * x(1);
-    next(1) = x(1);
+    next(0) = one * x(0) + b_in * u(0) + f_bias * x(1);  // exactly F x + B u
+    next(1) = one * x(1);
     return next;
   }
   TiltMatrix<T> jacobian(const TiltState<T>&, const TiltInputVector<T>&, const T&) const {
@@ -58,10 +59,10 @@ struct TiltProcess {
 
   TiltMatrix<T> F() const {
     TiltMatrix<T> m;
-    m(0, 0) = T(1);
+    m(0, 0) = one;
     m(0, 1) = f_bias;
     m(1, 0) = T(0);
-    m(1, 1) = T(1);
+    m(1, 1) = one;
     return m;
   }
   Eigen::Matrix<T, 2, 1> B() const {
@@ -87,7 +88,7 @@ struct AngleMeasurement {
   Eigen::Matrix<T, 1, 1> noise() const { return r; }
   static Eigen::Matrix<T, 1, 2> H() {
     Eigen::Matrix<T, 1, 2> m;
-    m(0, 0) = T(1);
+    m(0, 0) = TiltUnits<T>::clamped(1.0);
     m(0, 1) = T(0);
     return m;
   }

@@ -16,6 +16,8 @@ struct TiltParams {
   double gyro_noise_density = 1.2e-4;
   /// Bias random walk K (rad/s/sqrt(s)): how fast the bias may drift (bias instability).
   double bias_random_walk = 3.5e-5;
+  /// Variance floor of the bias (rad/s, 0: none): process noise keeps P_b at or above it.
+  double min_bias_sigma = 0.0;
 
   // --- accelerometer ---------------------------------------------------------------------
   /// Magnitude of gravity the accelerometer reads at rest (m/s^2).

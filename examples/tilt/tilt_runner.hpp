@@ -113,6 +113,8 @@ class TiltRunner {
     k_accel_var_ = Real(c * g * g / (G * G));
     const double cap = params.max_angle_state_sigma / A;
     angle_var_cap_ = T(c * cap * cap);
+    const double floor = params.min_bias_sigma / units_.bias;
+    bias_var_floor_ = T(c * floor * floor);
   }
 
   /// One sample: equations (1)-(3) of tilt_input.hpp, then step(StepInput).
@@ -142,6 +144,9 @@ class TiltRunner {
     // room left below it; the excess is dropped, not carried over.
     const T room = angle_var_cap_ - filter_.P()(0, 0);
     if (process_.q(0, 0) > room) process_.q(0, 0) = room > T(0) ? room : T(0);
+    // Variance floor of the bias (TiltParams::min_bias_sigma).
+    const T lack = bias_var_floor_ - filter_.P()(1, 1);
+    if (lack > process_.q(1, 1)) process_.q(1, 1) = lack;
     Eigen::Matrix<T, 1, 1> u;
     u(0) = T(k_input_ * in.rate);
     microkf::Status predicted;
@@ -250,6 +255,7 @@ class TiltRunner {
        k_accel_var_ = 0;
   Real last_dt_ = 0;
   T angle_var_cap_ = T(0);
+  T bias_var_floor_ = T(0);
   Real pending_q_angle_ = 0;
   Real pending_q_bias_ = 0;
   bool initialised_ = false;

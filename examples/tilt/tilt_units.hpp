@@ -71,6 +71,9 @@ struct TiltUnits {
   }
   /// Half a turn in stored angle units (the wrap limit).
   static T half_turn(const Units& u) { return T(kPi / u.angle); }
+  /// The value nearest to v that T holds, without raising the overflow flag (1 is not a
+  /// q1_31 number: F = [[1, .], [0, 1]] and B = 1 use 1 - 2^-31 there).
+  static T clamped(double v) { return T(v); }
   /// sin and cos of a stored angle (any value, not only the wrapped range).
   static void sin_cos(const T& theta, const Units& u, T& s, T& c) {
     using std::cos;

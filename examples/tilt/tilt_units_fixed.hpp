@@ -44,6 +44,7 @@ struct TiltUnits<microkf::q16_16> {
     return u;
   }
   static T half_turn(const Units& u) { return T(kPi / u.angle); }
+  static T clamped(double v) { return T(v); }
   /// q16_16 sin/cos take radians: theta' * 2^-11 (rounded to the format's 1.5e-5 rad).
   static void sin_cos(const T& theta, const Units& u, T& s, T& c) {
     const T rad = theta * T(u.angle);
@@ -74,6 +75,10 @@ struct TiltUnits<microkf::q1_31> {
     return u;
   }
   static T half_turn(const Units&) { return T(0.5); }
+  /// 1 - 2^-31 for v >= 1 (the largest q1_31), without raising the overflow flag.
+  static T clamped(double v) {
+    return v >= 1.0 ? T::max() : (v < -1.0 ? T::lowest() : T(v));
+  }
   /// q1_31 sin/cos take the angle in units of pi: 2 theta' (turns -> half turns). Doubling the
   /// raw word with unsigned overflow wraps it modulo one turn exactly, for any theta'.
   static void sin_cos(const T& theta, const Units&, T& s, T& c) {
