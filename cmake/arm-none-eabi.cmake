@@ -41,13 +41,16 @@ set(CMAKE_C_FLAGS_INIT "${_microkf_common}")
 set(CMAKE_CXX_FLAGS_INIT "${_microkf_common} ${_microkf_cxx}")
 set(CMAKE_ASM_FLAGS_INIT "${_microkf_arch}")
 # -O2 rather than -Os: at -Os GCC stops inlining Eigen's assignment kernels and the code ends
-# up both larger and about 1.5x slower. NDEBUG also keeps Eigen's asserts (printf, abort) out.
-set(CMAKE_C_FLAGS_RELEASE_INIT "-O2 -DNDEBUG")
-set(CMAKE_CXX_FLAGS_RELEASE_INIT "-O2 -DNDEBUG")
-set(CMAKE_C_FLAGS_MINSIZEREL_INIT "-Os -DNDEBUG")
-set(CMAKE_CXX_FLAGS_MINSIZEREL_INIT "-Os -DNDEBUG")
-set(CMAKE_C_FLAGS_RELWITHDEBINFO_INIT "-O2 -g -DNDEBUG")
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g -DNDEBUG")
+# up both larger and about 1.5x slower; -O3 (CMake's default for Release) unrolls and inlines
+# far more than 64 KB of flash allows. NDEBUG also keeps Eigen's asserts (printf, abort) out.
+# Set as cache entries: CMake appends its own defaults to the *_INIT variables.
+foreach(_lang C CXX ASM)
+  set(CMAKE_${_lang}_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Release flags (firmware)")
+  set(CMAKE_${_lang}_FLAGS_MINSIZEREL "-Os -DNDEBUG" CACHE STRING "MinSizeRel flags (firmware)")
+  set(CMAKE_${_lang}_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG" CACHE STRING
+      "RelWithDebInfo flags (firmware)")
+  set(CMAKE_${_lang}_FLAGS_DEBUG "-Og -g" CACHE STRING "Debug flags (firmware)")
+endforeach()
 # The firmware's own start-up code replaces crt0; newlib-nano and no-op system calls.
 set(CMAKE_EXE_LINKER_FLAGS_INIT
     "${_microkf_arch} -nostartfiles --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections")

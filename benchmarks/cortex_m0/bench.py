@@ -43,6 +43,12 @@ GOALS = {                      # issue 7: per-step cycles and flash by scalar; R
     "float": {"cycles": 7500, "flash": 16 * 1024},
 }
 RAM_GOAL = 1024
+# Fixed point must match the host bit for bit. Float variants call libm (newlib on the target,
+# glibc on the host), whose sinf/cosf/atan2f may differ in the last bit; such a difference then
+# propagates through the filter. The states (x and P) must agree to this relative tolerance:
+# 1e-4 of an angle of 1 rad is 0.006 deg, 50x below the accelerometer's noise.
+FLOAT_STATE_TOLERANCE = 1e-4
+FLOAT_LINE_TOLERANCE = 2
 
 
 def f2u(x: float) -> int:
@@ -328,6 +334,8 @@ def run_step(args):
         steps, loads, stack, mismatches, first_mismatch = {}, {}, 0, 0, None
         snapshots = {}
         profile: dict[str, list[int]] = {}
+        floating = name.endswith("_float")
+        max_rel = 0.0
         for i, raw in enumerate(samples):
             if i in measured:
                 image = runner.ram()
@@ -347,6 +355,12 @@ def run_step(args):
                     mismatches += 1
                     if first_mismatch is None:
                         first_mismatch = (i, got, expected[i] if i < len(expected) else None)
+                    if i < len(expected) and floating:
+                        want = [int(w, 16) for w in expected[i].split()]
+                        for a, b in zip(r["state"], want):
+                            fa, fb = u2f(a), u2f(b)
+                            rel = abs(fa - fb) / max(abs(fa), abs(fb), 1e-30)
+                            max_rel = max(max_rel, rel)
         # Determinism and the block-level model: a third emulator hooking every instruction
         # must reproduce the counts of the first measured samples exactly.
         again = StepRunner(elf, mode="instruction")
@@ -392,7 +406,13 @@ def run_step(args):
               f"{row['step_instructions_mean']:.0f} instructions; load {row['load_cycles_mean']:.0f}; "
               f"flash {row['flash']} B, RAM {row['ram_static']} B + stack {stack} B; host {host}; "
               f"{row['seconds']} s", flush=True)
-        if expected is not None and mismatches:
+        row["float_max_relative_difference"] = max_rel if floating else None
+        float_ok = floating and max_rel <= FLOAT_STATE_TOLERANCE
+        if expected is not None and mismatches and floating:
+            print(f"    float: {mismatches} states differ from the host in the last bits "
+                  f"(newlib's sinf/cosf/atan2f against glibc's); largest relative difference "
+                  f"{max_rel:.2e} (tolerance {FLOAT_STATE_TOLERANCE:g})")
+        if expected is not None and mismatches and not float_ok:
             i, got, want = first_mismatch
             failures.append(f"{name}: state differs from the host build at sample {i}: "
                             f"emulated {got}, host {want}")
@@ -437,8 +457,15 @@ def steps_markdown(rows):
              "host match | goals |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
     for r in rows:
-        match = ("bit-identical" if r["host_compared"] and not r["state_mismatches"]
-                 else (f"{r['state_mismatches']} differ" if r["host_compared"] else "-"))
+        if not r["host_compared"]:
+            match = "-"
+        elif not r["state_mismatches"]:
+            match = "bit-identical"
+        elif r.get("float_max_relative_difference") is not None:
+            match = (f"{r['state_mismatches']}/{r['samples']} differ in last bits "
+                     f"(max rel. {r['float_max_relative_difference']:.1e})")
+        else:
+            match = f"{r['state_mismatches']}/{r['samples']} differ"
         lines.append(
             f"| {r['variant']} | {r['step_instructions_mean']:.0f} | {r['step_cycles_mean']:.0f} | "
             f"{r['step_cycles_max']} | {r['step_cycles_1ws_mean']:.0f} | "
@@ -450,6 +477,20 @@ def steps_markdown(rows):
 
 # --------------------------------------------------------------------------------------------
 # Firmware in the loop
+
+def same_line(a: str, b: str, floating: bool) -> bool:
+    """UART lines agree: exactly for fixed point; for float, the printed integers (mdeg, mdeg/s)
+    may differ by FLOAT_LINE_TOLERANCE where a last-bit libm difference crosses a rounding
+    boundary (see FLOAT_STATE_TOLERANCE)."""
+    if a == b:
+        return True
+    if not floating or a.startswith("#") or b.startswith("#"):
+        return False
+    fa, fb = a.split(","), b.split(",")
+    if len(fa) != len(fb) or fa[0] != fb[0] or fa[3:] != fb[3:]:
+        return False
+    return all(abs(int(x) - int(y)) <= FLOAT_LINE_TOLERANCE for x, y in zip(fa[1:3], fb[1:3]))
+
 
 def run_fil(args):
     samples = imu_samples.read(args.samples)
@@ -490,11 +531,14 @@ def run_fil(args):
                 strip = lambda ls: [l.rsplit(",", 1)[0] if l and not l.startswith("#") else l
                                     for l in ls]
                 got, want = strip(lines), strip(expected)
-                mismatches = sum(1 for a, b in zip(got, want) if a != b) + abs(len(got) - len(want))
+                floating = name.endswith("_float")
+                mismatches = sum(1 for a, b in zip(got, want) if not same_line(a, b, floating))
+                mismatches += abs(len(got) - len(want))
                 row["host_compared"] = True
                 row["mismatches"] = mismatches
                 if mismatches:
-                    first = next((i for i, (a, b) in enumerate(zip(got, want)) if a != b),
+                    first = next((i for i, (a, b) in enumerate(zip(got, want))
+                                  if not same_line(a, b, floating)),
                                  min(len(got), len(want)))
                     failures.append(f"{name}: UART output differs from the host build at line "
                                     f"{first}: {got[first] if first < len(got) else None!r} vs "
