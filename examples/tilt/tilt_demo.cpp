@@ -284,20 +284,38 @@ int main(int argc, char** argv) {
           return 1;
         }
         const std::vector<StepInput<double>> raw = sample_inputs(rec, base, inj_rad);
-        CalibrationFilter<double> cal(base, noise.dt);
+        // The sensor is still, so the known angle is ONE number: the mean reference over the
+        // window. Per-sample reference values would feed the motion-capture noise into H and
+        // bias the scale towards zero (errors in variables).
+        double sum_theta = 0, sum_oop = 0;
+        std::size_t n_ref = 0;
         for (std::size_t i = 0; i < rec.size(); ++i) {
           if (rec.t[i] < opt.cal_begin || !(rec.t[i] < opt.cal_end)) continue;
           if (std::isnan(rec.theta_ref_deg[i]) || std::isnan(rec.oop_deg[i])) continue;
-          cal.step(raw[i].rate, rec.acc_y[i], rec.acc_z[i], rec.theta_ref_deg[i] / kDeg,
-                   rec.oop_deg[i] / kDeg, raw[i].dt);
+          sum_theta += rec.theta_ref_deg[i];
+          sum_oop += rec.oop_deg[i];
+          ++n_ref;
+        }
+        if (n_ref == 0) {
+          std::fprintf(stderr, "tilt_demo: no reference in the calibration window\n");
+          return 1;
+        }
+        const double known_theta = sum_theta / static_cast<double>(n_ref) / kDeg;
+        const double known_oop = sum_oop / static_cast<double>(n_ref) / kDeg;
+        CalibrationFilter<double> cal(base, noise.dt);
+        for (std::size_t i = 0; i < rec.size(); ++i) {
+          if (rec.t[i] < opt.cal_begin || !(rec.t[i] < opt.cal_end)) continue;
+          cal.step(raw[i].rate, rec.acc_y[i], rec.acc_z[i], known_theta, known_oop, raw[i].dt);
         }
         params = cal.calibrated(base);
         char buf[512];
         std::snprintf(buf, sizeof buf,
-                      "calibration (inject %+.2f deg/s) over [%.1f, %.1f) s, %ld samples:\n"
+                      "calibration (inject %+.2f deg/s) over [%.1f, %.1f) s, %ld samples, known angle %.3f deg"
+                      " (out of plane %.3f deg):\n"
                       "  gyro bias %.4f +- %.4f deg/s, acc offset y %.4f +- %.4f, z %.4f +- %.4f m/s^2,"
                       " scale %.5f +- %.5f\n",
-                      inj, opt.cal_begin, opt.cal_end, cal.samples(), cal.bias() * kDeg, cal.sigma(0) * kDeg,
+                      inj, opt.cal_begin, opt.cal_end, cal.samples(), known_theta * kDeg, known_oop * kDeg,
+                      cal.bias() * kDeg, cal.sigma(0) * kDeg,
                       cal.offset_y(), cal.sigma(1), cal.offset_z(), cal.sigma(2), cal.scale(), cal.sigma(3));
         std::printf("%s", buf);
         calib_out << buf;
