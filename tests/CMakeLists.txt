@@ -52,3 +52,6 @@ microkf_add_test(test_bad_input_ukf test_bad_input_ukf.cpp)
 microkf_add_test(test_consistency_linear test_consistency_linear.cpp)
 microkf_add_test(test_consistency_tilt test_consistency_tilt.cpp)
 target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
+
+microkf_add_test(test_kalman_filter_scalars test_kalman_filter_scalars.cpp)
+microkf_add_test(test_extended_kalman_filter_scalars test_extended_kalman_filter_scalars.cpp)

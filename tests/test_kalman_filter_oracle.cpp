@@ -22,26 +22,26 @@ void run_all_forms(const std::string& file) {
   REQUIRE(c.n == N);
   REQUIRE(c.m == M);
   REQUIRE(c.p == Nu);
-  const double rel = 1e-9;  // every tolerance_hint.rel of these files
+  const auto tol = microkf_test::ReplayTolerance::from_hint(c, 1e-9);  // hint: 1e-9
   SECTION("default: Joseph form, symmetric kernels") {
     FilterOptions o;
     o.compute_log_likelihood = true;
-    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, true);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, tol), c, tol, true);
   }
   SECTION("Joseph form, full products in FilterPy's association") {
     FilterOptions o;
     o.symmetrize = false;
-    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, tol), c, tol, false);
   }
   SECTION("short form") {
     FilterOptions o;
     o.covariance_form = microkf::CovarianceForm::short_form;
-    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, tol), c, tol, false);
   }
   SECTION("sequential option") {
     FilterOptions o;
     o.sequential_update = true;
-    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, rel), c, rel, false);
+    microkf_test::require_within(microkf_test::replay_kf<double, N, M, Nu>(c, o, 1.0, tol), c, tol, false);
   }
 }
 

@@ -81,7 +81,9 @@ struct Ldlt {
     Eigen::Matrix<T, M, 1> w = y;
     forward_in_place(w);
     T s = T(0);
-    for (Eigen::Index i = 0; i < d.rows(); ++i) s = s + w.coeff(i) * w.coeff(i) / d.coeff(i);
+    for (Eigen::Index i = 0; i < d.rows(); ++i) {
+      s = s + nis_term(w.coeff(i), d.coeff(i), PivotDivider<T>(d.coeff(i)));
+    }
     return s;
   }
 };

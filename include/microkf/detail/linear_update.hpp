@@ -161,7 +161,7 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
     {
       const bool raised = overflow_flag();
       clear_overflow_flag();
-      nis = nis + yr * div(yr);
+      nis = nis + nis_term(yr, s, div);
       nis_saturated = nis_saturated || overflow_flag();
       set_overflow_flag(raised);
     }

@@ -1,6 +1,8 @@
 // Small scalar helpers the filter kernels share: division by a pivot, finiteness checks.
 #pragma once
 
+#include "microkf/scalar/eigen.hpp"  // NumTraits of the fixed-point and counting scalars
+#include "microkf/scalar/math.hpp"
 #include "microkf/scalar/traits.hpp"
 
 #include <Eigen/Core>
@@ -29,6 +31,26 @@ public:
 private:
   T value_;
 };
+
+/// One term y^2 / d of a normalised innovation squared, for a pivot d > 0.
+///
+/// Floating point: y * (y / d) with the pivot's reciprocal (FilterPy's y^T inv(S) y order).
+/// Fixed point: the order that cannot saturate while the result fits: y * (y / d) when the
+/// quotient is below 1 or the format holds values >= 1, else (y * y) / d (Q1.31, where y / d
+/// >= 1 is not representable but y * y < 1 is).
+template <class T>
+T nis_term(const T& y, const T& d, const PivotDivider<T>& div) noexcept {
+  if constexpr (is_fixed_point_v<T>) {
+    // Fixed<I, F> over 32 bits holds 1 iff I >= 2, i.e. resolution 2^-F >= 2^-30.
+    constexpr bool holds_one = ScalarTraits<T>::resolution() >= 1.0 / 1073741824.0;
+    const T ay = y < T(0) ? -y : y;
+    if (holds_one || ay < d) return y * div(y);
+    return (y * y) / d;
+  } else {
+    (void)d;
+    return y * div(y);
+  }
+}
 
 /// True when every coefficient is finite (NaN and infinity are invalid input). Always true on
 /// fixed point, which has neither.

@@ -1,12 +1,11 @@
-// Replays a FilterPy KF reference file (see oracle.hpp) through microkf::KalmanFilter on any
-// scalar and records the worst deviation of every quantity over the run.
+// Replays a FilterPy reference file (see oracle.hpp) through a microkf filter on any scalar and
+// records the worst deviation of every quantity over the run.
 #pragma once
 
+#include <microkf_test/catch.hpp>
 #include <microkf_test/oracle.hpp>
 
 #include <microkf/kalman_filter.hpp>
-
-#include <microkf_test/catch.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -16,105 +15,174 @@
 
 namespace microkf_test {
 
-/// Worst norm-wise relative deviations over a run (README rule: max|A - A_ref| / max|A_ref|;
-/// y against max(|z|, |H x_prior|)), plus NIS and log-likelihood deviations normalised by their bounds.
+/// Absolute error bounds of one step, in the filter's (scaled) units.
+struct StepBound {
+  double x_prior = 0, P_prior = 0, x_post = 0, P_post = 0, y = 0, S = 0, K = 0;
+};
+
+/// Tolerances of one replay. Without per_step: the README's norm-wise relative rule
+/// max|A - A_ref| <= rel * max|A_ref| (y against max(|z|, |H x_prior|), since y = z - H x
+/// cancels). With per_step: |A - A_ref| <= bound_k at every step k (derived_tolerance.hpp);
+/// the report then holds the worst ratio deviation / bound, which must be <= 1.
+struct ReplayTolerance {
+  double x_prior = 1e-9, P_prior = 1e-9, x_post = 1e-9, P_post = 1e-9, y = 1e-9, S = 1e-9, K = 1e-9;
+  const std::vector<StepBound>* per_step = nullptr;
+  double nis_abs = 0.0;       // rounding of the NIS itself (fixed point)
+  double nis_max = INFINITY;  // NIS values the format cannot hold are not compared
+
+  /// The README's rule for a double replay: the file's tolerance_hint, `rel` for y, S, K.
+  static ReplayTolerance from_hint(const OracleCase& c, double rel) {
+    ReplayTolerance t;
+    t.x_prior = c.rel_x_prior;
+    t.P_prior = c.rel_P_prior;
+    t.x_post = c.rel_x_post;
+    t.P_post = c.rel_P_post;
+    t.y = t.S = t.K = rel;
+    return t;
+  }
+};
+
+/// Worst deviations over a run (relative, or deviation / bound with per-step bounds), and the
+/// NIS and log-likelihood deviations divided by their first-order bounds.
 struct ReplayReport {
   WorstDeviation x_prior, P_prior, x_post, P_post, y, S, K;
   WorstDeviation nis_over_bound, log_likelihood_over_bound;
   int updates = 0;
-  int not_ok = 0;                    // updates or predicts that did not return Status::ok
+  int not_ok = 0;                         // steps that did not return Status::ok
   std::vector<microkf::Status> statuses;  // of the updates, in order
+  bool per_step = false;
 };
 
-/// Smallest eigenvalue of the symmetric reference S (for the NIS sensitivity bound).
+/// Smallest eigenvalue of a symmetric reference S.
 inline double min_eigenvalue(const Eigen::MatrixXd& S) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S, Eigen::EigenvaluesOnly);
   return es.eigenvalues()(0);
 }
 
-/// Replays the file with the state scaled by `a`: x' = a x, P' = a^2 P, z' = a z, B' = a B,
-/// Q' = a^2 Q, R' = a^2 R; F and H and hence K and the NIS are unchanged (a uniform change of
-/// units). `rel` is the norm-wise relative tolerance used to normalise the NIS and
-/// log-likelihood deviations by their first-order bounds:
-///   |dNIS| <= 2 sqrt(NIS) |dy| / sqrt(lambda_min(S)) + rel NIS,  |dy| <= rel max|z|
-/// (NIS = w^T w with w = L^-1 y), and |d ln N| <= 1/2 (m rel cond(S) + |dNIS|).
+/// The reference of one step in the filter's units: x' = a x, P' = a^2 P, z' = D z,
+/// y' = D y, S' = D S D, K' = a K D^-1.
+struct ScaledStep {
+  Eigen::MatrixXd x_prior, P_prior, x_post, P_post, z, y, S, K;
+  ScaledStep(const OracleStep& s, double a, const Eigen::MatrixXd& D) {
+    x_prior = a * s.x_prior;
+    P_prior = a * a * s.P_prior;
+    x_post = a * s.x_post;
+    P_post = a * a * s.P_post;
+    if (s.z) {
+      z = D * *s.z;
+      y = D * s.y;
+      S = D * s.S * D;
+      K = a * s.K * D.inverse();
+    }
+  }
+};
+
+/// Drives one replay. `predict(filter, step)` returns the predict Status; `update(filter,
+/// step, z_scaled, K)` returns the UpdateResult. Everything is compared in the filter's units.
+template <class Filter, class Predict, class Update>
+ReplayReport replay(Filter& filter, const OracleCase& c, const microkf::FilterOptions& options,
+                    double a, const Eigen::MatrixXd& D, const ReplayTolerance& tol,
+                    Predict&& predict, Update&& update) {
+  constexpr int M = Filter::measurements;
+  ReplayReport rep;
+  rep.per_step = tol.per_step != nullptr;
+  const bool compare_K = !(options.sequential_update && options.symmetrize && M > 1);
+  for (std::size_t i = 0; i < c.steps.size(); ++i) {
+    const OracleStep& s = c.steps[i];
+    const ScaledStep ref(s, a, D);
+    const StepBound* b = tol.per_step ? &(*tol.per_step)[i] : nullptr;
+    auto dev = [&](const Eigen::MatrixXd& got, const Eigen::MatrixXd& want, double rel_scale,
+                   double bound) { return max_abs_diff(got, want) / (b ? bound : rel_scale); };
+    if (predict(filter, s) != microkf::Status::ok) ++rep.not_ok;
+    rep.x_prior.add(dev(microkf_test::to_double(filter.x()), ref.x_prior, max_abs(ref.x_prior), b ? b->x_prior : 0), s.k);
+    rep.P_prior.add(dev(microkf_test::to_double(filter.P()), ref.P_prior, max_abs(ref.P_prior), b ? b->P_prior : 0), s.k);
+    if (s.z) {
+      Eigen::Matrix<typename Filter::Scalar, Filter::states, M> K;
+      const auto r = update(filter, s, ref.z, K);
+      ++rep.updates;
+      rep.statuses.push_back(r.status);
+      if (r.status != microkf::Status::ok) ++rep.not_ok;
+      const double zscale = std::max(max_abs(ref.z), max_abs(ref.z - ref.y));
+      rep.y.add(dev(microkf_test::to_double(r.innovation), ref.y, zscale, b ? b->y : 0), s.k);
+      rep.S.add(dev(microkf_test::to_double(r.S), ref.S, max_abs(ref.S), b ? b->S : 0), s.k);
+      if (compare_K) rep.K.add(dev(microkf_test::to_double(K), ref.K, max_abs(ref.K), b ? b->K : 0), s.k);
+      // NIS = w^T w, w = L^-1 y (S = L L^T): |dNIS| <= 2 sqrt(NIS) |dy| / sqrt(lambda_min)
+      // + NIS |dS| / lambda_min + the rounding of the NIS itself.
+      const double lmin = min_eigenvalue(ref.S), Smax = max_abs(ref.S);
+      const double dy = b ? b->y : tol.y * zscale, dS = b ? b->S : tol.S * Smax;
+      const double nis_bound =
+          2.0 * std::sqrt(s.nis) * dy / std::sqrt(lmin) + s.nis * dS / lmin + tol.nis_abs + 1e-300;
+      if (s.nis < tol.nis_max) {
+        rep.nis_over_bound.add(std::fabs(microkf::to_double(r.nis) - s.nis) / nis_bound, s.k);
+      }
+      if (options.compute_log_likelihood && s.log_likelihood_plain) {
+        // |d ln N| <= 1/2 (|d ln det S| + |dNIS|), |d ln det S| <= m |dS| / lambda_min. The
+        // file holds FilterPy's value (equal to the plain formula to ~1e-13 for these S); the
+        // scaling z' = D z shifts ln N by -ln det D.
+        const double ll_bound = 0.5 * (M * dS / lmin + nis_bound);
+        const double ll = microkf::to_double(r.log_likelihood) + std::log(D.determinant());
+        rep.log_likelihood_over_bound.add(std::fabs(ll - s.log_likelihood) / ll_bound, s.k);
+      }
+    }
+    rep.x_post.add(dev(microkf_test::to_double(filter.x()), ref.x_post, max_abs(ref.x_post), b ? b->x_post : 0), s.k);
+    rep.P_post.add(dev(microkf_test::to_double(filter.P()), ref.P_post, max_abs(ref.P_post), b ? b->P_post : 0), s.k);
+  }
+  return rep;
+}
+
+/// A KF reference file with the state scaled by a (z' = a z, B' = a B, Q' = a^2 Q, R' = a^2 R;
+/// F and H and hence K and the NIS are unchanged: a uniform change of units).
 template <class T, int N, int M, int Nu>
 ReplayReport replay_kf(const OracleCase& c, const microkf::FilterOptions& options, double a,
-                       double rel) {
+                       const ReplayTolerance& tol) {
   using KF = microkf::KalmanFilter<T, N, M, Nu>;
-  ReplayReport rep;
   KF kf(to_scalar<T, N, 1>(c.x0, a), to_scalar<T, N, N>(c.P0, a * a), options);
   const auto F = to_scalar<T, N, N>(*c.F);
   const auto H = to_scalar<T, M, N>(*c.H);
   const auto Q = to_scalar<T, N, N>(c.Q, a * a);
   typename KF::InputMatrix B;
   if constexpr (Nu > 0) B = to_scalar<T, N, Nu>(*c.B, a);
-  for (const OracleStep& s : c.steps) {
-    microkf::Status ps;
-    if constexpr (Nu > 0) {
-      ps = kf.predict(F, B, to_scalar<T, Nu, 1>(*s.u), Q);
-    } else {
-      ps = kf.predict(F, Q);
-    }
-    if (ps != microkf::Status::ok) ++rep.not_ok;
-    rep.x_prior.add(relative_deviation(to_double(kf.x(), a), s.x_prior, max_abs(s.x_prior)), s.k);
-    rep.P_prior.add(relative_deviation(to_double(kf.P(), a * a), s.P_prior, max_abs(s.P_prior)), s.k);
-    if (s.z) {
-      const Eigen::MatrixXd& Rd = s.R_override ? *s.R_override : c.R;
-      typename KF::template Gain<M> K;
-      const auto r = kf.update(H, to_scalar<T, M, M>(Rd, a * a), to_scalar<T, M, 1>(*s.z, a), K);
-      ++rep.updates;
-      rep.statuses.push_back(r.status);
-      if (r.status != microkf::Status::ok) ++rep.not_ok;
-      // y = z - H x cancels: its error scales with the larger of |z| and |H x_prior|.
-      const double zscale = std::max(max_abs(*s.z), max_abs(*s.z - s.y));
-      rep.y.add(relative_deviation(to_double(r.innovation, a), s.y, zscale), s.k);
-      rep.S.add(relative_deviation(to_double(r.S, a * a), s.S, max_abs(s.S)), s.k);
-      if (!(options.sequential_update && M > 1 && options.symmetrize)) {
-        rep.K.add(relative_deviation(to_double(K), s.K, max_abs(s.K)), s.k);
-      }
-      const double lmin = min_eigenvalue(s.S);
-      const double nis_bound =
-          2.0 * std::sqrt(s.nis) * rel * zscale / std::sqrt(lmin) + rel * s.nis + 1e-300;
-      const double dnis = std::fabs(microkf::to_double(r.nis) - s.nis);
-      rep.nis_over_bound.add(dnis / nis_bound, s.k);
-      if (options.compute_log_likelihood && s.log_likelihood_plain) {
-        const double cond = max_abs(s.S) / lmin;
-        const double ll_bound = 0.5 * (M * rel * cond + nis_bound);
-        // The file's FilterPy value; FilterPy and the plain formula agree to ~1e-13 here.
-        rep.log_likelihood_over_bound.add(
-            std::fabs(microkf::to_double(r.log_likelihood) - s.log_likelihood) / ll_bound, s.k);
-      }
-    }
-    rep.x_post.add(relative_deviation(to_double(kf.x(), a), s.x_post, max_abs(s.x_post)), s.k);
-    rep.P_post.add(relative_deviation(to_double(kf.P(), a * a), s.P_post, max_abs(s.P_post)), s.k);
-  }
-  return rep;
+  const Eigen::MatrixXd D = a * Eigen::MatrixXd::Identity(M, M);
+  return replay(
+      kf, c, options, a, D, tol,
+      [&](KF& f, const OracleStep& s) {
+        if constexpr (Nu > 0) {
+          return f.predict(F, B, to_scalar<T, Nu, 1>(*s.u), Q);
+        } else {
+          (void)s;
+          return f.predict(F, Q);
+        }
+      },
+      [&](KF& f, const OracleStep& s, const Eigen::MatrixXd& z, typename KF::template Gain<M>& K) {
+        const Eigen::MatrixXd& Rd = s.R_override ? *s.R_override : c.R;
+        return f.update(H, to_scalar<T, M, M>(Rd, a * a), to_scalar<T, M, 1>(z), K);
+      });
 }
 
-/// The README's rule on x_prior, P_prior, x_post, P_post (each file's tolerance_hint times
-/// `factor`), `rel` on y, S, K, the NIS and log-likelihood within their first-order bounds.
-inline void require_within(const ReplayReport& r, const OracleCase& c, double rel, bool check_ll,
-                           double factor = 1.0) {
+/// The README's rule on x_prior, P_prior, x_post, P_post, y, S, K (relative tolerances, or
+/// ratio <= 1 with per-step bounds), the NIS and log-likelihood within their bounds.
+inline void require_within(const ReplayReport& r, const OracleCase& c, const ReplayTolerance& t,
+                           bool check_ll) {
   INFO("case " << c.name << ", worst at steps x_prior " << r.x_prior.step << ", P_prior "
                << r.P_prior.step << ", x_post " << r.x_post.step << ", P_post " << r.P_post.step
                << ", y " << r.y.step << ", S " << r.S.step << ", K " << r.K.step << ", NIS "
                << r.nis_over_bound.step);
   CHECK(r.not_ok == 0);
-  CHECK(r.x_prior.value <= factor * c.rel_x_prior);
-  CHECK(r.P_prior.value <= factor * c.rel_P_prior);
-  CHECK(r.x_post.value <= factor * c.rel_x_post);
-  CHECK(r.P_post.value <= factor * c.rel_P_post);
-  CHECK(r.y.value <= rel);
-  CHECK(r.S.value <= rel);
-  CHECK(r.K.value <= rel);
+  CHECK(r.x_prior.value <= (r.per_step ? 1.0 : t.x_prior));
+  CHECK(r.P_prior.value <= (r.per_step ? 1.0 : t.P_prior));
+  CHECK(r.x_post.value <= (r.per_step ? 1.0 : t.x_post));
+  CHECK(r.P_post.value <= (r.per_step ? 1.0 : t.P_post));
+  CHECK(r.y.value <= (r.per_step ? 1.0 : t.y));
+  CHECK(r.S.value <= (r.per_step ? 1.0 : t.S));
+  CHECK(r.K.value <= (r.per_step ? 1.0 : t.K));
   CHECK(r.nis_over_bound.value <= 1.0);
   if (check_ll) CHECK(r.log_likelihood_over_bound.value <= 1.0);
-  // Printed so a run documents the agreement actually achieved (test logs, the report).
-  WARN(c.name << ": max rel dev x_prior " << r.x_prior.value << " P_prior " << r.P_prior.value
-              << " x_post " << r.x_post.value << " P_post " << r.P_post.value << " y "
-              << r.y.value << " S " << r.S.value << " K " << r.K.value << " NIS/bound "
-              << r.nis_over_bound.value << " ll/bound " << r.log_likelihood_over_bound.value);
+  // Printed so a run documents the agreement actually achieved.
+  WARN(c.name << (r.per_step ? ": worst deviation / derived bound: x_prior " : ": max rel dev x_prior ")
+              << r.x_prior.value << " P_prior " << r.P_prior.value << " x_post " << r.x_post.value
+              << " P_post " << r.P_post.value << " y " << r.y.value << " S " << r.S.value << " K "
+              << r.K.value << " NIS/bound " << r.nis_over_bound.value << " ll/bound "
+              << r.log_likelihood_over_bound.value);
 }
 
 } // namespace microkf_test
