@@ -55,3 +55,15 @@ target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/
 
 microkf_add_test(test_kalman_filter_scalars test_kalman_filter_scalars.cpp)
 microkf_add_test(test_extended_kalman_filter_scalars test_extended_kalman_filter_scalars.cpp)
+
+# The tilt case study (examples/tilt): model, host pipeline, runners on the shipped recording.
+foreach(t test_tilt_model test_tilt_pipeline test_tilt_filters)
+  microkf_add_test(${t} ${t}.cpp)
+  target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
+  target_compile_definitions(${t} PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
+endforeach()
+target_sources(test_tilt_filters PRIVATE
+  "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_double.cpp"
+  "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_float.cpp"
+  "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_q16_16.cpp"
+  "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_q1_31.cpp")
