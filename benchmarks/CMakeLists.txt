@@ -5,3 +5,6 @@ foreach(dir complexity host_speed)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Long run of the fixed-point tilt filters (docs/reliability.md).
+add_subdirectory(long_run)

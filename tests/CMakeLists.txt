@@ -67,3 +67,8 @@ target_sources(test_tilt_filters PRIVATE
   "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_float.cpp"
   "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_q16_16.cpp"
   "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_q1_31.cpp")
+# The long run of the fixed-point tilt filters, 10^5 steps (the 10^7-step run is the
+# long_run benchmark program).
+microkf_add_test(test_long_run test_long_run.cpp)
+target_include_directories(test_long_run PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks/long_run"
+  "${PROJECT_SOURCE_DIR}/examples/tilt")
