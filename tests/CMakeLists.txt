@@ -72,3 +72,5 @@ target_sources(test_tilt_filters PRIVATE
 microkf_add_test(test_long_run test_long_run.cpp)
 target_include_directories(test_long_run PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks/long_run"
   "${PROJECT_SOURCE_DIR}/examples/tilt")
+
+microkf_add_test(test_kalman_filter_status test_kalman_filter_status.cpp)
