@@ -57,7 +57,8 @@ OperationCounts muls_adds(std::uint64_t muls, std::uint64_t adds) {
 template <int R, int D, int C>
 void check_product() {
   using CT = Counted<double>;
-  const auto a = filled<CT, R, D>(0.1), b = filled<CT, D, C>(0.2);
+  const Eigen::Matrix<CT, R, D> a = filled<CT, R, D>(0.1);
+  const Eigen::Matrix<CT, D, C> b = filled<CT, D, C>(0.2);
   Eigen::Matrix<CT, R, C> p;
   {
     CountingScope scope;

@@ -126,7 +126,10 @@ public:
 
   constexpr const T& value() const noexcept { return v_; }
   constexpr explicit operator T() const noexcept { return v_; }
-  template <class U, std::enable_if_t<!std::is_same_v<U, T> && std::is_arithmetic_v<U>, int> = 0>
+  /// To any arithmetic type that T converts to explicitly (double for every microkf scalar).
+  template <class U, std::enable_if_t<!std::is_same_v<U, T> && std::is_arithmetic_v<U> &&
+                                          std::is_constructible_v<U, const T&>,
+                                      int> = 0>
   constexpr explicit operator U() const noexcept { return static_cast<U>(v_); }
 
   Counted& operator+=(const Counted& b) noexcept { return *this = *this + b; }
