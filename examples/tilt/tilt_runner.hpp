@@ -161,11 +161,13 @@ class TiltRunner {
     microkf::Status updated;
     if constexpr (K == FilterKind::kf) {
       // (a) z = theta: the accelerometer angle, brought within half a turn of the prediction
-      // (the difference of two wrapped angles is within one turn, so nothing saturates).
+      // (the difference of two wrapped angles is within one turn, so nothing saturates; the
+      // prediction itself may lie just beyond half a turn, so it is wrapped for the difference:
+      // on q1_31, 0.5002 - (-0.4999) would not fit).
       const T measured = T(k_angle_ * atan2(in.acc_y, in.acc_z));
       const T prior = filter_.x()(0);
       Eigen::Matrix<T, 1, 1> z, R;
-      z(0) = prior + TiltUnits<T>::wrap(measured - prior, units_);
+      z(0) = prior + TiltUnits<T>::wrap(measured - TiltUnits<T>::wrap(prior, units_), units_);
       R(0) = T(k_angle_var_ * r_angle);
       updated = filter_.update(AngleMeasurement<T>::H(), R, z).status;
     } else {
