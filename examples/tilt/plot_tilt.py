@@ -25,7 +25,10 @@ COLORS = {"kf": "C0", "ekf": "C1", "ukf": "C2", "hybrid": "C3",
 
 
 def load(path):
-    return np.genfromtxt(path, delimiter=",", names=True)
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {n: data[:, i] for i, n in enumerate(names)}
 
 
 def unjump(a):

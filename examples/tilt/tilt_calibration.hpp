@@ -28,6 +28,10 @@ struct CalibrationPrior {
   double bias_sigma = 3.0 * 3.14159265358979323846 / 180.0; ///< rad/s
   double offset_sigma = 0.2;                                ///< m/s^2
   double scale_sigma = 0.02;                                ///< relative
+  /// How far the bias may move between calibration and use (turn-on repeatability,
+  /// temperature): added to the calibrated bias's own uncertainty for estimation mode. It
+  /// also keeps P_b0 resolvable on fixed point (the posterior 0.003 deg/s is < 1 LSB on q1_31).
+  double bias_drift_sigma = 0.05 * 3.14159265358979323846 / 180.0; ///< rad/s
 };
 
 template <class Real = double>
@@ -37,7 +41,7 @@ class CalibrationFilter {
   using Vector = Eigen::Matrix<Real, 4, 1>;
 
   CalibrationFilter(const TiltParams& p, double sample_dt, const CalibrationPrior& prior = {})
-      : params_(p), filter_(initial_state(), initial_covariance(prior)) {
+      : params_(p), prior_(prior), filter_(initial_state(), initial_covariance(prior)) {
     const double sg = p.gyro_noise_density / std::sqrt(sample_dt);
     R_.setZero();
     R_(0, 0) = Real(sg * sg);
@@ -77,7 +81,8 @@ class CalibrationFilter {
   /// The estimation-mode parameters with this calibration applied.
   TiltParams calibrated(TiltParams p) const {
     p.initial_bias = static_cast<double>(bias());
-    p.initial_bias_sigma = static_cast<double>(sigma(0));
+    const double s = static_cast<double>(sigma(0));
+    p.initial_bias_sigma = std::sqrt(s * s + prior_.bias_drift_sigma * prior_.bias_drift_sigma);
     p.acc_offset_y = static_cast<double>(offset_y());
     p.acc_offset_z = static_cast<double>(offset_z());
     p.acc_scale = static_cast<double>(scale());
@@ -100,6 +105,7 @@ class CalibrationFilter {
   }
 
   TiltParams params_;
+  CalibrationPrior prior_;
   Filter filter_;
   Eigen::Matrix<Real, 3, 3> R_;
   long samples_ = 0;
