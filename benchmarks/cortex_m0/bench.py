@@ -45,8 +45,9 @@ GOALS = {                      # issue 7: per-step cycles and flash by scalar; R
 RAM_GOAL = 1024
 # Fixed point must match the host bit for bit. Float variants call libm (newlib on the target,
 # glibc on the host), whose sinf/cosf/atan2f may differ in the last bit; such a difference then
-# propagates through the filter. The states (x and P) must agree to this relative tolerance:
-# 1e-4 of an angle of 1 rad is 0.006 deg, 50x below the accelerometer's noise.
+# propagates through the filter. The states must agree within this (float_state_difference):
+# 1e-4 rad of angle is 0.006 deg, 50x below the accelerometer's noise; 1e-5 rad/s of bias;
+# covariance terms to 1e-4 of their own size.
 FLOAT_STATE_TOLERANCE = 1e-4
 FLOAT_LINE_TOLERANCE = 2
 
@@ -218,8 +219,13 @@ def build_host_reference(elf: str, host_dir: str, cxx: str) -> str | None:
         return None
     os.makedirs(host_dir, exist_ok=True)
     exe = os.path.join(host_dir, f"host_{variant_name(elf)}")
+    # The ELF is rebuilt whenever a source changes, so a host program newer than it is current.
+    if os.path.exists(exe) and os.path.getmtime(exe) >= os.path.getmtime(elf):
+        return exe
     here = os.path.dirname(os.path.abspath(__file__))
-    cmd = [cxx, "-std=c++17", "-O2", "-ffp-contract=off", "-fno-exceptions", "-fno-rtti",
+    # -O1: the results do not depend on it (integer fixed point; IEEE float on SSE without
+    # contraction), and Eigen-heavy sources compile markedly faster than at -O2.
+    cmd = [cxx, "-std=c++17", "-O1", "-ffp-contract=off", "-fno-exceptions", "-fno-rtti",
            "-DNDEBUG", "-DEIGEN_DONT_VECTORIZE", "-DMICROKF_HOST_REFERENCE"]
     cmd += [f"-D{d}" for d in m["definitions"] if d]
     cmd += [f"-I{i}" for i in m["includes"] if i]
@@ -227,6 +233,16 @@ def build_host_reference(elf: str, host_dir: str, cxx: str) -> str | None:
     cmd += m["sources"] + [os.path.join(here, "host_reference.cpp"), "-o", exe]
     subprocess.run(cmd, check=True)
     return exe
+
+
+def start_host_builds(elfs, host_dir, cxx):
+    """Host reference builds of all variants, two at a time in the background while the
+    emulator (one core) works; returns {elf: future of the program path}."""
+    from concurrent.futures import ThreadPoolExecutor
+    if not host_dir:
+        return {}
+    pool = ThreadPoolExecutor(max_workers=2)
+    return {elf: pool.submit(build_host_reference, elf, host_dir, cxx) for elf in elfs}
 
 
 def host_output(exe: str, samples_path: str, mode: str) -> str:
@@ -318,14 +334,14 @@ def run_step(args):
     os.makedirs(args.out, exist_ok=True)
     results, failures, profiles = [], [], {}
     measured = measured_indices(len(samples), args.measured, args.repeat_check)
+    builds = start_host_builds(args.elf, args.host_dir, args.cxx)
     for elf in args.elf:
         name = variant_name(elf)
         t0 = time.time()
         expected = None
-        if args.host_dir:
-            exe = build_host_reference(elf, args.host_dir, args.cxx)
-            if exe:
-                expected = host_output(exe, args.samples, "state").splitlines()[:len(samples)]
+        exe = builds[elf].result() if elf in builds else None
+        if exe:
+            expected = host_output(exe, args.samples, "state").splitlines()[:len(samples)]
         # Two emulators of the same ELF: `runner` advances through every sample at full speed
         # (no hooks); at each measured sample its RAM is copied into `counter`, which runs that
         # one sample with the cycle model.
@@ -356,11 +372,9 @@ def run_step(args):
                     if first_mismatch is None:
                         first_mismatch = (i, got, expected[i] if i < len(expected) else None)
                     if i < len(expected) and floating:
-                        want = [int(w, 16) for w in expected[i].split()]
-                        for a, b in zip(r["state"], want):
-                            fa, fb = u2f(a), u2f(b)
-                            rel = abs(fa - fb) / max(abs(fa), abs(fb), 1e-30)
-                            max_rel = max(max_rel, rel)
+                        want = [u2f(int(w, 16)) for w in expected[i].split()]
+                        max_rel = max(max_rel, float_state_difference(
+                            [u2f(w) for w in r["state"]], want))
         # Determinism and the block-level model: a third emulator hooking every instruction
         # must reproduce the counts of the first measured samples exactly.
         again = StepRunner(elf, mode="instruction")
@@ -406,11 +420,11 @@ def run_step(args):
               f"{row['step_instructions_mean']:.0f} instructions; load {row['load_cycles_mean']:.0f}; "
               f"flash {row['flash']} B, RAM {row['ram_static']} B + stack {stack} B; host {host}; "
               f"{row['seconds']} s", flush=True)
-        row["float_max_relative_difference"] = max_rel if floating else None
+        row["float_max_scaled_difference"] = max_rel if floating else None
         float_ok = floating and max_rel <= FLOAT_STATE_TOLERANCE
         if expected is not None and mismatches and floating:
             print(f"    float: {mismatches} states differ from the host in the last bits "
-                  f"(newlib's sinf/cosf/atan2f against glibc's); largest relative difference "
+                  f"(newlib's sinf/cosf/atan2f against glibc's); largest scaled difference "
                   f"{max_rel:.2e} (tolerance {FLOAT_STATE_TOLERANCE:g})")
         if expected is not None and mismatches and not float_ok:
             i, got, want = first_mismatch
@@ -439,7 +453,18 @@ def run_step(args):
     return 1 if failures else 0
 
 
+TILT_FILTERS = ("kf_", "ekf_", "ukf_", "hybrid_")
+
+
+def is_tilt_variant(name: str) -> bool:
+    """The goals are for the tilt filter; other variants (the integrator placeholder that
+    smoke-tests the seam) are measured but not judged."""
+    return name.startswith(TILT_FILTERS)
+
+
 def goal_text(row):
+    if not is_tilt_variant(row["variant"]):
+        return "(not the tilt filter: no goal)"
     g = GOALS.get(row["scalar"])
     parts = []
     if g:
@@ -461,9 +486,9 @@ def steps_markdown(rows):
             match = "-"
         elif not r["state_mismatches"]:
             match = "bit-identical"
-        elif r.get("float_max_relative_difference") is not None:
+        elif r.get("float_max_scaled_difference") is not None:
             match = (f"{r['state_mismatches']}/{r['samples']} differ in last bits "
-                     f"(max rel. {r['float_max_relative_difference']:.1e})")
+                     f"(max scaled diff. {r['float_max_scaled_difference']:.1e}, tolerance {FLOAT_STATE_TOLERANCE:g})")
         else:
             match = f"{r['state_mismatches']}/{r['samples']} differ"
         lines.append(
@@ -477,6 +502,17 @@ def steps_markdown(rows):
 
 # --------------------------------------------------------------------------------------------
 # Firmware in the loop
+
+def float_state_difference(a, b) -> float:
+    """Largest difference between two float states [theta, b, P00, P01, P10, P11] (SI units),
+    each term divided by its tolerance scale: angle by 1 rad, bias by 0.1 rad/s, P(i,j) by
+    sqrt(P(i,i) P(j,j)) (so a covariance term is compared with its own size)."""
+    d = [abs(a[0] - b[0]), abs(a[1] - b[1]) * 10.0]
+    for k, (i, j) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
+        scale = max(abs(b[2 + 3 * i] * b[2 + 3 * j]), 1e-30) ** 0.5
+        d.append(abs(a[2 + k] - b[2 + k]) / scale)
+    return max(d)
+
 
 def same_line(a: str, b: str, floating: bool) -> bool:
     """UART lines agree: exactly for fixed point; for float, the printed integers (mdeg, mdeg/s)
@@ -500,6 +536,7 @@ def run_fil(args):
     trimmed = os.path.join(args.out, "fil_samples.csv")
     imu_samples.write(samples, trimmed)
     failures, rows = [], []
+    builds = start_host_builds(args.elf, args.host_dir, args.cxx)
     for elf in args.elf:
         name = variant_name(elf)
         t0 = time.time()
@@ -524,25 +561,24 @@ def run_fil(args):
             failures.append(f"{name}: the firmware did not consume all samples")
         if len(data_lines) != len(samples):
             failures.append(f"{name}: {len(data_lines)} output lines for {len(samples)} samples")
-        if args.host_dir:
-            exe = build_host_reference(elf, args.host_dir, args.cxx)
-            if exe:
-                expected = host_output(exe, trimmed, "uart").splitlines()
-                strip = lambda ls: [l.rsplit(",", 1)[0] if l and not l.startswith("#") else l
-                                    for l in ls]
-                got, want = strip(lines), strip(expected)
-                floating = name.endswith("_float")
-                mismatches = sum(1 for a, b in zip(got, want) if not same_line(a, b, floating))
-                mismatches += abs(len(got) - len(want))
-                row["host_compared"] = True
-                row["mismatches"] = mismatches
-                if mismatches:
-                    first = next((i for i, (a, b) in enumerate(zip(got, want))
-                                  if not same_line(a, b, floating)),
-                                 min(len(got), len(want)))
-                    failures.append(f"{name}: UART output differs from the host build at line "
-                                    f"{first}: {got[first] if first < len(got) else None!r} vs "
-                                    f"{want[first] if first < len(want) else None!r}")
+        exe = builds[elf].result() if elf in builds else None
+        if exe:
+            expected = host_output(exe, trimmed, "uart").splitlines()
+            strip = lambda ls: [l.rsplit(",", 1)[0] if l and not l.startswith("#") else l
+                                for l in ls]
+            got, want = strip(lines), strip(expected)
+            floating = name.endswith("_float")
+            mismatches = sum(1 for a, b in zip(got, want) if not same_line(a, b, floating))
+            mismatches += abs(len(got) - len(want))
+            row["host_compared"] = True
+            row["mismatches"] = mismatches
+            if mismatches:
+                first = next((i for i, (a, b) in enumerate(zip(got, want))
+                              if not same_line(a, b, floating)),
+                             min(len(got), len(want)))
+                failures.append(f"{name}: UART output differs from the host build at line "
+                                f"{first}: {got[first] if first < len(got) else None!r} vs "
+                                f"{want[first] if first < len(want) else None!r}")
         row["seconds"] = round(time.time() - t0, 1)
         rows.append(row)
         print(f"  {name}: {row['lines']} lines over emulated USART2, step {row['step_us_mean']} us "
@@ -569,6 +605,8 @@ def write_csv(path, rows):
 def goal_failures(rows):
     failed = []
     for r in rows:
+        if not is_tilt_variant(r["variant"]):
+            continue
         g = GOALS.get(r["scalar"])
         if g and r["step_cycles_max"] > g["cycles"]:
             failed.append(f"{r['variant']}: step {r['step_cycles_max']} cycles > {g['cycles']}")
@@ -658,7 +696,7 @@ def main():
         if name == "step":
             s.add_argument("--repeat-check", type=int, default=4,
                            help="first samples re-run per instruction as the determinism check")
-            s.add_argument("--measured", type=int, default=64,
+            s.add_argument("--measured", type=int, default=32,
                            help="samples (spread over the run) whose cost is measured")
             s.add_argument("--profile-top", type=int, default=12)
         else:

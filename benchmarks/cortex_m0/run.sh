@@ -13,8 +13,10 @@
 # a forbidden symbol. Goals (cycles, flash, RAM) are reported, and gated only where
 # MICROKF_CM0_GATE_GOALS=1 is set.
 #
-# Environment: MICROKF_CM0_STEP_SAMPLES (default 2600 = 100 s), MICROKF_CM0_FIL_SAMPLES (default
-# 260 = 10 s), MICROKF_CM0_PYTHON (default /usr/bin/python3: Debian's unicorn/capstone/elftools).
+# Environment: MICROKF_CM0_STEP_SAMPLES (default 2600 = 100 s at 26 Hz, all checked against the
+# host), MICROKF_CM0_MEASURED (default 32: samples spread over them whose cycles are counted),
+# MICROKF_CM0_FIL_SAMPLES (default 78 = 3 s, firmware in the loop counts every instruction),
+# MICROKF_CM0_PYTHON (default /usr/bin/python3: Debian's unicorn/capstone/elftools), CXX.
 set -euo pipefail
 build_dir=$(cd "${1:?usage: run.sh <cross-build-dir> <out-dir> [broad.csv]}" && pwd)
 out_dir=${2:?usage: run.sh <cross-build-dir> <out-dir> [broad.csv]}
@@ -22,7 +24,8 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 python=${MICROKF_CM0_PYTHON:-/usr/bin/python3}
 step_samples=${MICROKF_CM0_STEP_SAMPLES:-2600}
-fil_samples=${MICROKF_CM0_FIL_SAMPLES:-260}
+fil_samples=${MICROKF_CM0_FIL_SAMPLES:-78}
+measured=${MICROKF_CM0_MEASURED:-32}
 mkdir -p "$out_dir"
 out_dir=$(cd "$out_dir" && pwd)
 
@@ -37,17 +40,22 @@ if [ -z "$csv" ]; then
     [ -f "$candidate" ] && csv=$candidate && break
   done
 fi
-if [ -z "$csv" ] || [ ! -f "$csv" ]; then
-  echo "FAIL: no BROAD recording (examples/tilt/data/02_*.csv or a path as third argument)"
-  exit 1
-fi
-
 status=0
 echo "== heap guard"
 bash "$root/examples/stm32l053/check_heap_guard.sh" "$build_dir" || status=1
 
-samples="$out_dir/samples_26hz.csv"
-"$python" "$here/bench.py" samples "$csv" --out "$samples" --duration 100
+have_data=1
+if [ -z "$csv" ] || [ ! -f "$csv" ]; then
+  if [ "${MICROKF_CM0_ALLOW_NO_DATA:-0}" = 1 ]; then
+    echo "SKIP: no BROAD recording (examples/tilt/data/02_*.csv or a path as third argument):"
+    echo "      filter steps and firmware in the loop not run; single operations only"
+    have_data=0
+  else
+    echo "FAIL: no BROAD recording (examples/tilt/data/02_*.csv or a path as third argument)"
+    exit 1
+  fi
+fi
+
 
 ops_elf=$(find "$build_dir" -name microkf_cm0_ops.elf | head -n 1)
 if [ -n "$ops_elf" ]; then
@@ -58,6 +66,13 @@ else
   status=1
 fi
 
+if [ $have_data = 0 ]; then
+  "$python" "$here/bench.py" report "$out_dir" > "$out_dir/cortex_m0_benchmark.md" || status=1
+  exit $status
+fi
+samples="$out_dir/samples_26hz.csv"
+"$python" "$here/bench.py" samples "$csv" --out "$samples" --duration 100
+
 mapfile -t variants < <(find "$build_dir" -name 'microkf_stm32l053_*.elf' | sort)
 if [ ${#variants[@]} -eq 0 ]; then
   echo "FAIL: no firmware variants under $build_dir"
@@ -65,7 +80,7 @@ if [ ${#variants[@]} -eq 0 ]; then
 fi
 echo "== filter step per variant (${#variants[@]} variants, $step_samples samples)"
 "$python" "$here/bench.py" step "${variants[@]}" --samples "$samples" --out "$out_dir" \
-  --host-dir "$out_dir/host" --max-samples "$step_samples" || status=1
+  --host-dir "$out_dir/host" --max-samples "$step_samples" --measured "$measured" || status=1
 echo "== firmware in the loop ($fil_samples samples)"
 "$python" "$here/bench.py" fil "${variants[@]}" --samples "$samples" --out "$out_dir" \
   --host-dir "$out_dir/host" --max-samples "$fil_samples" || status=1

@@ -15,11 +15,18 @@ target_compile_options(microkf_stm32l053_board PRIVATE -fstack-usage)
 target_include_directories(microkf_stm32l053_board PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 microkf_target_warnings(microkf_stm32l053_board)
 
+# The main loop and its output format: the same for every variant, compiled once.
+add_library(microkf_stm32l053_app OBJECT main.cpp format.cpp)
+target_compile_options(microkf_stm32l053_app PRIVATE -fstack-usage)
+target_include_directories(microkf_stm32l053_app PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+microkf_target_warnings(microkf_stm32l053_app)
+
 # microkf_stm32l053_variant(<name> <variant source> [definitions...])
 function(microkf_stm32l053_variant name source)
   microkf_add_firmware(microkf_stm32l053_${name}
     LINKER_SCRIPT "${_ld}"
-    SOURCES main.cpp format.cpp ${source} $<TARGET_OBJECTS:microkf_stm32l053_board>
+    SOURCES ${source} $<TARGET_OBJECTS:microkf_stm32l053_app>
+            $<TARGET_OBJECTS:microkf_stm32l053_board>
     LIBRARIES microkf::microkf
     DEFINITIONS ${ARGN})
   target_include_directories(microkf_stm32l053_${name} PRIVATE
