@@ -134,7 +134,7 @@ TEMPLATE_TEST_CASE("Fixed multiply rounds to nearest (0.5 ulp, ties away from ze
       ++t.saturated;
       if (r.raw() != (p > 0 ? INT32_MAX : INT32_MIN)) ++t.wrong_value;
     } else {
-      const std::int64_t diff = (std::int64_t{r.raw()} << F) - p;  // error in units of 2^-2F
+      const std::int64_t diff = std::int64_t{r.raw()} * (std::int64_t{1} << F) - p;  // units of 2^-2F
       if (diff > half || diff < -half) ++t.wrong_value;
       // A tie must go away from zero: the result's magnitude exceeds the exact one.
       if ((diff == half || diff == -half)) {

@@ -98,7 +98,7 @@ TEMPLATE_TEST_CASE("Fixed atan2 stays within the documented bound over the whole
                    "[fixed][trig]", microkf::q16_16, microkf::q1_31) {
   using T = TestType;
   const double ulp = T::resolution();
-  MaxError e;
+  MaxError e, e_inside;  // e_inside: without the results that only +pi clamping explains
   auto check = [&](std::int32_t y, std::int32_t x) {
     const T fy = T::from_raw(y), fx = T::from_raw(x);
     microkf::clear_overflow_flag();
@@ -106,7 +106,9 @@ TEMPLATE_TEST_CASE("Fixed atan2 stays within the documented bound over the whole
     if (microkf::overflow_flag()) ++e.flags;
     double ref = std::atan2(static_cast<double>(fy), static_cast<double>(fx));
     if (pi_scaled<T>) ref /= pi;
-    e.add((static_cast<double>(r) - ref) / ulp, ref);
+    const double err = (static_cast<double>(r) - ref) / ulp;
+    e.add(err, ref);
+    if (!(pi_scaled<T> && r == T::max() && ref > 1 - 2 * ulp)) e_inside.add(err, ref);
   };
   SplitMix64 rng(12);
   for (int i = 0; i < random_operands; ++i) {
@@ -123,7 +125,8 @@ TEMPLATE_TEST_CASE("Fixed atan2 stays within the documented bound over the whole
     check(T(radius * std::sin(a)).raw(), T(radius * std::cos(a)).raw());
   }
   WARN(name<T>() << " atan2: max error " << e.ulp << " ulp (" << e.ulp * ulp << (pi_scaled<T> ? " * pi rad" : " rad")
-                 << ") at " << e.at << "; " << e.count << " pairs");
+                 << ") at " << e.at << "; without the +pi clamp " << e_inside.ulp << " ulp; "
+                 << e.count << " pairs");
   CHECK(e.ulp <= bound_ulp<T>());
   CHECK(e.flags == 0);
   if (!pi_scaled<T>) CHECK(e.ulp * ulp <= 1e-4);
