@@ -93,6 +93,57 @@ constexpr Ops sum(count_t a, count_t b) noexcept { return Ops{a * b, 0, 0, 0}; }
 /// Lower triangle (diagonal included) of the sum of two symmetric a x a matrices.
 constexpr Ops lower_sum(count_t a) noexcept { return Ops{a * (a + 1) / 2, 0, 0, 0}; }
 
+// ---------------------------------------------------------------------------------------------
+// What an Eigen 3.4 product expression `lhs * rhs` (fixed sizes, a non-vectorisable scalar such
+// as Counted<T> or a scalar on a core without SIMD) actually executes. Eigen picks the
+// evaluation from the size categories of rows a, depth b and columns c (1; "small" below
+// EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD = 8; "large" from 8 on; GeneralProduct.h):
+//  - coefficient-based (lazy) products: exactly the paper's abc mul and a(b-1)c add;
+//  - matrix-vector (GEMV, a >= 8 and b >= 8, c = 1): each of the a results accumulates b
+//    multiply-adds from zero and is then scaled by alpha = 1 and added to the destination,
+//    a(b+1) add and a(b+1) mul, plus 2 mul to combine alpha with the operands' scalar factors;
+//  - matrix-matrix (GEMM, two "large" categories or a large depth): unless a + b + c < 20
+//    (then lazy, plus 1 mul for the scalar factors), the blocked kernel does the same
+//    accumulate-from-zero and alpha scaling per result (abc + ac of each, + 2 mul), and its
+//    one-row remainder kernel (odd a) adds 4 floor(c/4) additions more.
+// Measured with Counted<double>; the tests check every product the filters use.
+enum class Assign : std::uint8_t { construct, add, subtract };  ///< dst = / += / -= (noalias)
+
+namespace eigen_detail {
+enum class Category : std::uint8_t { one, small, large };
+constexpr Category category(count_t s) noexcept {
+  return s == 1 ? Category::one : (s >= 8 ? Category::large : Category::small);
+}
+enum class Kind : std::uint8_t { lazy, gemv, gemm };
+constexpr Kind kind(count_t a, count_t b, count_t c) noexcept {
+  const Category r = category(a), k = category(c), d = category(b);
+  using G = Category;
+  if (d == G::one || (r == G::one && k == G::one)) return Kind::lazy;  // outer / inner products
+  if (k == G::one) return (r == G::large && d == G::large) ? Kind::gemv : Kind::lazy;
+  if (r == G::one) return (k == G::large && d == G::large) ? Kind::gemv : Kind::lazy;
+  if (d == G::large) return Kind::gemm;
+  if (r == G::large && k == G::large) return Kind::gemm;
+  return Kind::lazy;
+}
+} // namespace eigen_detail
+
+constexpr Ops eigen_product(count_t a, count_t b, count_t c,
+                            Assign assign = Assign::construct) noexcept {
+  using eigen_detail::Kind;
+  const Ops update = assign == Assign::construct ? Ops{} : Ops{a * c, 0, 0, 0};
+  switch (eigen_detail::kind(a, b, c)) {
+    case Kind::lazy: return product(a, b, c) + update;
+    case Kind::gemv: {
+      const count_t outputs = c == 1 ? a : c;
+      return Ops{outputs * (b + 1), outputs * (b + 1) + 2, 0, 0};
+    }
+    case Kind::gemm:
+      if (a + b + c < 20) return product(a, b, c) + update + Ops{0, 1, 0, 0};
+      return Ops{a * b * c + a * c + (a % 2 == 1 ? 4 * (c / 4) : 0), a * b * c + a * c + 2, 0, 0};
+  }
+  return Ops{};
+}
+
 
 // ---------------------------------------------------------------------------------------------
 // Step costs, split into the sub-steps a reader wants to see.
@@ -205,17 +256,17 @@ constexpr Ops ldlt_solve(count_t m, count_t cols, Arithmetic a) noexcept {
   return ldlt_forward(m, cols) + pivots + ldlt_forward(m, cols);
 }
 
-/// Ldlt::quadratic_form: w = L^-1 y, then sum_i w_i * w_i / D_i from T(0) (a true division).
-constexpr Ops ldlt_quadratic_form(count_t m) noexcept {
-  return ldlt_forward(m, 1) + Ops{m, m, m, 0};
+/// Ldlt::quadratic_form: w = L^-1 y, then sum_i w_i (w_i / D_i) from T(0) with one pivot
+/// divider per D_i (detail::nis_term): floating, a reciprocal and two multiplies per term;
+/// fixed, a division and a multiply (in either of its two orders).
+constexpr Ops ldlt_quadratic_form(count_t m, Arithmetic a) noexcept {
+  return ldlt_forward(m, 1) + (a == Arithmetic::fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, m, 0});
 }
 
 /// propagate_covariance (detail/covariance_kernels.hpp): FP = F P (an Eigen product), then the
 /// lower triangle of (FP) F^T + Q as Q_ij + sum_k FP_ik F_jk (n mul + n add per entry).
-/// Full: the Eigen product (FP) F^T, then + Q.
-constexpr Ops propagate_covariance(count_t n, bool symmetric) noexcept {
-  if (symmetric) return product(n, n, n) + Ops{tri(n) * n, tri(n) * n, 0, 0};
-  return product(n, n, n) + product(n, n, n) + sum(n, n);
+constexpr Ops propagate_covariance(count_t n) noexcept {
+  return eigen_product(n, n, n) + Ops{tri(n) * n, tri(n) * n, 0, 0};
 }
 
 /// update_covariance, symmetric evaluation. Joseph: W = K S - U (n m entries of m mul + m add
@@ -244,11 +295,11 @@ constexpr Ops update_covariance_row(count_t n, bool joseph) noexcept {
 constexpr UpdateCost batch_update(count_t n, count_t m, bool joseph, Arithmetic a) noexcept {
   UpdateCost c;
   // U = P H^T (Eigen product), lower triangle of S = R + H U, S = L D L^T.
-  c.innovation_covariance = product(n, n, m) + Ops{kernel::tri(m) * n, kernel::tri(m) * n, 0, 0} +
+  c.innovation_covariance = eigen_product(n, n, m) + Ops{kernel::tri(m) * n, kernel::tri(m) * n, 0, 0} +
                             kernel::ldlt_compute(m, a);
-  c.statistics = kernel::ldlt_quadratic_form(m);            // NIS = y^T S^-1 y
+  c.statistics = kernel::ldlt_quadratic_form(m, a);            // NIS = y^T S^-1 y
   c.gain = kernel::ldlt_solve(m, n, a);                     // S K^T = U^T on n columns
-  c.state_correction = product(n, m, 1) + sum(n, 1);        // x + K y
+  c.state_correction = eigen_product(n, m, 1, Assign::add);  // x += K y
   c.covariance_correction = kernel::update_covariance_symmetric(n, m, joseph);
   return c;
 }
@@ -289,9 +340,9 @@ constexpr UpdateCost linear_update(count_t n, count_t m, UpdateForm form, Arithm
 /// predict(F, Q) (p = 0) or predict(F, B, u, Q): x = F x (+ B u), P = F P F^T + Q.
 constexpr PredictCost kf_predict(count_t n, count_t p) noexcept {
   PredictCost c;
-  c.state = product(n, n, 1);
-  if (p > 0) c.state += product(n, p, 1) + sum(n, 1);
-  c.covariance = kernel::propagate_covariance(n, true);
+  c.state = eigen_product(n, n, 1);
+  if (p > 0) c.state += eigen_product(n, p, 1, Assign::add);
+  c.covariance = kernel::propagate_covariance(n);
   return c;
 }
 
@@ -299,7 +350,7 @@ constexpr PredictCost kf_predict(count_t n, count_t p) noexcept {
 constexpr UpdateCost kf_update(count_t n, count_t m, UpdateForm form = UpdateForm::joseph,
                                Arithmetic a = Arithmetic::floating) noexcept {
   UpdateCost c = linear_update(n, m, form, a);
-  c.innovation += product(m, n, 1) + sum(m, 1);
+  c.innovation += eigen_product(m, n, 1, Assign::subtract);  // y = z; y -= H x
   return c;
 }
 
@@ -326,10 +377,11 @@ constexpr Ops weighted_mean(count_t r, count_t s) noexcept { return Ops{r * (s -
 /// residuals of r rows over s points.
 constexpr Ops residuals(count_t r, count_t s) noexcept { return Ops{r * s, 0, 0, 0}; }
 
-/// weighted_covariance (symmetric): Wc_i Y_ki (r s mul), then per lower entry a dot product
-/// of length s plus the noise entry.
+/// weighted_covariance: per column k and point i the weight Wc_i Y_ki (r s mul), and every
+/// element of the column (the full r x r, also when symmetrising, which only mirrors the lower
+/// triangle afterwards) accumulates s products in sigma order, plus the noise entry.
 constexpr Ops weighted_covariance(count_t r, count_t s) noexcept {
-  return Ops{tri(r) * s, r * s + tri(r) * s, 0, 0};
+  return Ops{r * r * s, r * s + r * r * s, 0, 0};
 }
 
 /// weighted_cross_covariance n x r: per entry sum_i Wc_i (dx_ji dz_ki), 2s mul + (s-1) add.
@@ -415,7 +467,7 @@ constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic:
 /// predict(process, u, dt): x = f(x, u, dt), F = df/dx, Q = noise(dt), P = F P F^T + Q.
 constexpr PredictCost ekf_predict(count_t n) noexcept {
   PredictCost c;
-  c.covariance = kernel::propagate_covariance(n, true);
+  c.covariance = kernel::propagate_covariance(n);
   c.calls.f = 1;
   c.calls.f_jacobian = 1;
   c.calls.q = 1;

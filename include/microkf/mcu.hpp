@@ -9,7 +9,8 @@
 //    number format, applied alike to every operation class (as the paper does).
 //  - "emulated": cycles per operation class measured on the emulated Cortex-M0+ of the STM32L053
 //    (benchmarks/cortex_m0, M0+ timing table, 0 wait states); divides and square roots cost
-//    several times an addition there, and the per-class figures say so.
+//    several times an addition there, and the per-class figures say so. They replace the
+//    paper's STM32L053 figures; the paper's stay as a second profile for comparison.
 //
 // Everything is constexpr; no iostream, no heap: usable on the target itself (for example to
 // pick a filter rate at start-up).
@@ -115,9 +116,33 @@ inline constexpr CostProfile stm32f4_q1_31{"STM32F4x", "paper", stm32f4_hz, Form
                                            uniform_cycles(stm32f4_hz, 100e6)};
 } // namespace paper
 
+// ---------------------------------------------------------------------------------------------
+// STM32L053 measured on the emulated Cortex-M0+ (benchmarks/cortex_m0: Unicorn running the
+// firmware ELF, each instruction weighted by the Cortex-M0+ timing table, 0 wait states, single-
+// cycle multiplier). Mean estimated cycles of one call of each operation on fixed random operands,
+// net of an empty call's cost, measured by
+//   cmake --preset cortex-m0plus && cmake --build --preset cortex-m0plus --target microkf_cm0_ops
+//   /usr/bin/python3 benchmarks/cortex_m0/bench.py ops
+//       build/cortex-m0plus/benchmarks/cortex_m0/microkf_cm0_ops.elf --out out/cortex_m0
+// (ops.json, "profile"). Float is libgcc's soft float (a subtraction costs 106, an addition
+// 100: the class uses the addition); the Q formats are microkf's saturating kernels
+// (scalar/fixed.hpp: a multiply from four 16x16 partial products, a shift-subtract divide).
+namespace emulated {
+inline constexpr double stm32l053_hz = 32e6;
+inline constexpr CostProfile stm32l053_float{"STM32L053", "emulated", stm32l053_hz,
+                                             Format::float32, OperationCycles{100, 153, 460, 396}};
+inline constexpr CostProfile stm32l053_q16_16{"STM32L053", "emulated", stm32l053_hz,
+                                              Format::q16_16, OperationCycles{32, 60, 456, 736}};
+inline constexpr CostProfile stm32l053_q1_31{"STM32L053", "emulated", stm32l053_hz,
+                                             Format::q1_31, OperationCycles{32, 60, 460, 879}};
+} // namespace emulated
+
 /// Every profile, for tables and sweeps: the emulated STM32L053 first (it replaces the paper's
 /// STM32L053 figures), the paper's table after it for comparison.
 inline constexpr CostProfile profiles[] = {
+    emulated::stm32l053_float,
+    emulated::stm32l053_q16_16,
+    emulated::stm32l053_q1_31,
     paper::atmega328_float,
     paper::atmega328_q16_16,
     paper::atmega328_q1_31,
