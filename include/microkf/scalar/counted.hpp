@@ -30,6 +30,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "microkf/scalar/overflow_flag.hpp"  // MICROKF_OVERFLOW_FLAG_THREAD_LOCAL: same storage rule
 #include "microkf/scalar/traits.hpp"
 
 namespace microkf {
