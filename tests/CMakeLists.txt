@@ -33,6 +33,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(test_unscented_kalman_filter PRIVATE -ffp-contract=off)
 endif()
 microkf_add_test(test_unscented_kalman_filter_scalars test_unscented_kalman_filter_scalars.cpp)
+microkf_add_test(test_unscented_kalman_filter_equivalence test_unscented_kalman_filter_equivalence.cpp)
+microkf_add_test(test_hybrid_filter test_hybrid_filter.cpp)
 
 microkf_add_test(test_extended_kalman_filter_oracle test_extended_kalman_filter_oracle.cpp)
 

@@ -44,6 +44,7 @@
 // (about (4N + 2M + 6)(2N + 1) scalars for an N-state, M-row step).
 #pragma once
 
+#include "microkf/detail/chi_square_gate.hpp"
 #include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/unscented_inverse.hpp"
 #include "microkf/detail/unscented_square_root.hpp"
@@ -60,6 +61,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace microkf {
 
@@ -109,7 +111,8 @@ public:
 
   UnscentedKalmanFilter(const State& x0, const Covariance& P0, const MerweSigmaPoints<T>& points,
                         const FilterOptions& options = FilterOptions{})
-      : x_(x0), P_(P0), options_(options) {
+      : x_(x0), P_(P0) {
+    set_options(options);
     set_sigma_points(points);
     propagated_.setZero();
   }
@@ -123,7 +126,10 @@ public:
 
   // ---- configuration -----------------------------------------------------------------------
   const FilterOptions& options() const noexcept { return options_; }
-  void set_options(const FilterOptions& options) noexcept { options_ = options; }
+  void set_options(const FilterOptions& options) noexcept {
+    options_ = options;
+    gate_ = detail::gate_threshold_in<T>(options.gate_threshold);
+  }
   SigmaPointConvention convention() const noexcept { return convention_; }
   void set_convention(SigmaPointConvention c) noexcept { convention_ = c; }
 
@@ -167,7 +173,7 @@ public:
   Status predict(const Process& process, const Input& u, const T& dt,
                  PredictTrace* trace = nullptr) {
     if (!(dt > T(0)) || !finite(dt) || !all_finite(u)) return Status::invalid_input;
-    OverflowScope overflow;
+    StepOverflow overflow;
     const Covariance q = process.noise(dt);
     if (!all_finite(q)) return Status::invalid_input;
 
@@ -232,7 +238,7 @@ public:
     r.log_likelihood = not_computed_log_likelihood();
     if (!all_finite(z)) return fail(r, Status::invalid_input);
 
-    OverflowScope overflow;
+    StepOverflow overflow;
     const Mzz R = measurement.noise();
     if (!all_finite(R)) return fail(r, Status::invalid_input);
 
@@ -313,7 +319,7 @@ public:
 
     if (options_.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood(log_det, nis, Mz);
 
-    if (options_.gate_threshold > 0.0 && nis > T(options_.gate_threshold))
+    if (detail::gate_rejects(nis, gate_, options_.gate_threshold > 0.0))
       return fail(r, Status::rejected_by_gate);
 
     if (trace != nullptr) trace->gain = K;
@@ -352,6 +358,13 @@ public:
   }
 
 private:
+  /// The overflow scope of a step: only fixed point saturates, so floating types skip the flag
+  /// (a thread-local access) altogether.
+  struct NoOverflowScope {
+    static constexpr bool saturated() noexcept { return false; }
+  };
+  using StepOverflow = std::conditional_t<is_fixed_point_v<T>, OverflowScope, NoOverflowScope>;
+
   static bool finite(const T& v) noexcept { return ScalarTraits<T>::is_finite(v); }
 
   template <class Derived>
@@ -366,7 +379,7 @@ private:
 
   /// A failure caused by saturation is reported as saturation: the factorisation only failed
   /// because an earlier fixed-point result was clipped.
-  static Status overflow_or(const OverflowScope& overflow, Status s) noexcept {
+  static Status overflow_or(const StepOverflow& overflow, Status s) noexcept {
     return overflow.saturated() ? Status::saturated : s;
   }
 
@@ -422,7 +435,7 @@ private:
                         const Covariance& Q) {
     if (!all_finite(F) || !all_finite(Q)) return Status::invalid_input;
     if (B != nullptr && (!all_finite(*B) || !all_finite(*u))) return Status::invalid_input;
-    OverflowScope overflow;
+    StepOverflow overflow;
 
     const auto propagate = [&](const State& v, State& out) {
       for (int j = 0; j < N; ++j) {
@@ -489,6 +502,7 @@ private:
   State x_;
   Covariance P_;
   FilterOptions options_;
+  T gate_ = T(0);  ///< options_.gate_threshold in T (saturated to the format's range)
   SigmaPointConvention convention_ = SigmaPointConvention::redraw_before_update;
   Weights wm_;
   Weights wc_;

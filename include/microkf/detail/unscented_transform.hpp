@@ -24,25 +24,29 @@ namespace detail {
 template <class T, int N>
 void draw_sigma_points(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& u,
                        Eigen::Matrix<T, N, 2 * N + 1>& sigmas) noexcept {
+  // U is upper triangular with exact zeros below the diagonal, where x + 0 == x exactly, so
+  // the whole row is added without a branch.
   for (int j = 0; j < N; ++j) sigmas(j, 0) = x(j);
   for (int k = 0; k < N; ++k) {
     for (int j = 0; j < N; ++j) {
-      // U is upper triangular: below its diagonal the offset is exactly zero (x + 0 == x).
-      sigmas(j, 1 + k) = j < k ? x(j) : x(j) + u(k, j);
-      sigmas(j, 1 + N + k) = j < k ? x(j) : x(j) - u(k, j);
+      sigmas(j, 1 + k) = x(j) + u(k, j);
+      sigmas(j, 1 + N + k) = x(j) - u(k, j);
     }
   }
 }
 
-/// mean_j = sum_i w_i points(j, i), summed in sigma order.
+/// mean_j = sum_i w_i points(j, i), summed in sigma order. The loop runs over whole columns so
+/// the compiler (or Eigen's packets) can process the rows side by side; every element still
+/// sees its own sequential sum, so the result is bit-identical to the scalar loop.
 template <class T, int R, int C>
 void weighted_mean(const Eigen::Matrix<T, R, C>& points, const Eigen::Matrix<T, C, 1>& w,
                    Eigen::Matrix<T, R, 1>& mean) noexcept {
-  for (int j = 0; j < R; ++j) {
-    T acc = w(0) * points(j, 0);
-    for (int i = 1; i < C; ++i) acc = acc + w(i) * points(j, i);
-    mean(j) = acc;
-  }
+  // A local accumulator: the output may alias nothing the compiler can see, so it vectorises.
+  Eigen::Matrix<T, R, 1> acc;
+  for (int j = 0; j < R; ++j) acc(j) = w(0) * points(j, 0);
+  for (int i = 1; i < C; ++i)
+    for (int j = 0; j < R; ++j) acc(j) = acc(j) + w(i) * points(j, i);
+  mean = acc;
 }
 
 /// residuals(j, i) = points(j, i) - mean(j) (plain subtraction: no angle wrapping).
@@ -54,8 +58,9 @@ void residuals(const Eigen::Matrix<T, R, C>& points, const Eigen::Matrix<T, R, 1
 }
 
 /// cov = sum_i Y(:, i) Wc_i Y(:, i)^T + noise with Y the residuals, as P_jk = sum_i Y_ji (Wc_i
-/// Y_ki) + noise_jk. With `symmetric`, only j >= k is formed (reading noise's lower triangle)
-/// and mirrored: half the work, and an exactly symmetric result.
+/// Y_ki) + noise_jk, each element summed in sigma order (column-wise loops, as above). With
+/// `symmetric`, the lower triangle (and noise's lower triangle) is mirrored into the upper:
+/// an exactly symmetric result.
 template <class T, int R, int C>
 void weighted_covariance(const Eigen::Matrix<T, R, C>& y, const Eigen::Matrix<T, C, 1>& wc,
                          const Eigen::Matrix<T, R, R>& noise, bool symmetric,
@@ -63,14 +68,17 @@ void weighted_covariance(const Eigen::Matrix<T, R, C>& y, const Eigen::Matrix<T,
   Eigen::Matrix<T, R, C> wy;  // Wc_i Y_ki
   for (int i = 0; i < C; ++i)
     for (int k = 0; k < R; ++k) wy(k, i) = wc(i) * y(k, i);
-  for (int k = 0; k < R; ++k) {
-    for (int j = symmetric ? k : 0; j < R; ++j) {
-      T acc = y(j, 0) * wy(k, 0);
-      for (int i = 1; i < C; ++i) acc = acc + y(j, i) * wy(k, i);
-      cov(j, k) = acc + noise(j, k);
-      if (symmetric) cov(k, j) = cov(j, k);
-    }
-  }
+  Eigen::Matrix<T, R, R> acc;
+  for (int k = 0; k < R; ++k)
+    for (int j = 0; j < R; ++j) acc(j, k) = y(j, 0) * wy(k, 0);
+  for (int i = 1; i < C; ++i)
+    for (int k = 0; k < R; ++k)
+      for (int j = 0; j < R; ++j) acc(j, k) = acc(j, k) + y(j, i) * wy(k, i);
+  for (int k = 0; k < R; ++k)
+    for (int j = 0; j < R; ++j) cov(j, k) = acc(j, k) + noise(j, k);
+  if (symmetric)
+    for (int k = 0; k < R; ++k)
+      for (int j = k + 1; j < R; ++j) cov(k, j) = cov(j, k);
 }
 
 /// Pxz_jk = sum_i Wc_i (dx_ji dz_ki).
@@ -78,13 +86,13 @@ template <class T, int N, int R, int C>
 void weighted_cross_covariance(const Eigen::Matrix<T, N, C>& dx, const Eigen::Matrix<T, R, C>& dz,
                                const Eigen::Matrix<T, C, 1>& wc,
                                Eigen::Matrix<T, N, R>& pxz) noexcept {
-  for (int k = 0; k < R; ++k) {
-    for (int j = 0; j < N; ++j) {
-      T acc = wc(0) * (dx(j, 0) * dz(k, 0));
-      for (int i = 1; i < C; ++i) acc = acc + wc(i) * (dx(j, i) * dz(k, i));
-      pxz(j, k) = acc;
-    }
-  }
+  Eigen::Matrix<T, N, R> acc;
+  for (int k = 0; k < R; ++k)
+    for (int j = 0; j < N; ++j) acc(j, k) = wc(0) * (dx(j, 0) * dz(k, 0));
+  for (int i = 1; i < C; ++i)
+    for (int k = 0; k < R; ++k)
+      for (int j = 0; j < N; ++j) acc(j, k) = acc(j, k) + wc(i) * (dx(j, i) * dz(k, i));
+  pxz = acc;
 }
 
 } // namespace detail
