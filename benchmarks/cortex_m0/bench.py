@@ -478,7 +478,7 @@ def goal_text(row):
 
 def steps_markdown(rows):
     lines = ["| variant | instructions | est. cycles (mean) | max | 1 WS bound | time at 32 MHz | "
-             "CPU at 26 Hz | vs paper (37,760) | flash (text+data) | RAM static | step stack | "
+             "CPU at 26 Hz | paper (37,760) / this | flash (text+data) | RAM static | step stack | "
              "host match | goals |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
     for r in rows:
@@ -495,7 +495,7 @@ def steps_markdown(rows):
             f"| {r['variant']} | {r['step_instructions_mean']:.0f} | {r['step_cycles_mean']:.0f} | "
             f"{r['step_cycles_max']} | {r['step_cycles_1ws_mean']:.0f} | "
             f"{r['step_us_at_32mhz']:.1f} us | {r['cpu_load_26hz_percent']:.3f} % | "
-            f"{r['vs_paper']:.1f}x fewer | {r['flash']} B | {r['ram_static']} B | "
+            f"{r['vs_paper']:.2f} | {r['flash']} B | {r['ram_static']} B | "
             f"{r['stack_step_max']} B | {match} | {goal_text(r)} |")
     return "\n".join(lines) + "\n"
 
