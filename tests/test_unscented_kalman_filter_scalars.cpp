@@ -64,7 +64,6 @@ using microkf::Status;
 using Eigen::MatrixXd;
 
 constexpr int N = 4;
-constexpr int S9 = 2 * N + 1;
 
 /// How one configuration scales the range problem for a scalar type.
 struct Scaling {
