@@ -10,7 +10,7 @@ set(_ld "${CMAKE_CURRENT_SOURCE_DIR}/stm32l053.ld")
 
 # Start-up, clock and drivers: everything but the main loop and the filter.
 add_library(microkf_stm32l053_board OBJECT
-  startup.cpp clock.cpp usart.cpp i2c.cpp lsm6ds3.cpp timer.cpp)
+  startup.cpp clock.cpp usart.cpp i2c.cpp lsm6ds3.cpp timer.cpp errno.cpp)
 target_compile_options(microkf_stm32l053_board PRIVATE -fstack-usage)
 target_include_directories(microkf_stm32l053_board PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 microkf_target_warnings(microkf_stm32l053_board)
