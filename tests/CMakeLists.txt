@@ -76,3 +76,6 @@ target_include_directories(test_long_run PRIVATE "${PROJECT_SOURCE_DIR}/benchmar
   "${PROJECT_SOURCE_DIR}/examples/tilt")
 
 microkf_add_test(test_kalman_filter_status test_kalman_filter_status.cpp)
+
+microkf_add_test(test_kalman_filter_equivalence test_kalman_filter_equivalence.cpp)
+microkf_add_test(test_steady_state_kalman_filter test_steady_state_kalman_filter.cpp)

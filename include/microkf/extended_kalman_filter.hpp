@@ -69,7 +69,7 @@ public:
     if (!detail::is_finite(dt) || !(dt > T(0)) || !detail::all_finite(u)) {
       return Status::invalid_input;
     }
-    OverflowScope scope;
+    detail::StepOverflowScope<T> scope;
     const Eigen::Matrix<T, N, N> F = process.jacobian(this->x_, u, dt);  // at x_{k-1|k-1}
     const State x = process.f(this->x_, u, dt);
     const Eigen::Matrix<T, N, N> Q = process.noise(dt);
@@ -109,15 +109,13 @@ private:
     r.innovation.setZero();
     r.S.setZero();
     r.log_likelihood = detail::log_likelihood_not_computed<T>();
-    if (!detail::all_finite(z)) {
-      r.status = Status::invalid_input;
-      return r;
-    }
+    // A NaN or infinity in z, h(x) or the Jacobian needs no test of its own: it reaches S or
+    // the posterior, which linear_update checks (invalid_input), and 0 * NaN is NaN.
     Eigen::Matrix<T, Mz, N> H;
     Eigen::Matrix<T, Mz, Mz> R;
     Z y;
     {
-      OverflowScope scope;
+      detail::StepOverflowScope<T> scope;
       H = sensor.jacobian(this->x_);
       R = sensor.noise();
       const Z zhat = sensor.h(this->x_);
@@ -131,10 +129,6 @@ private:
         r.status = Status::saturated;
         return r;
       }
-    }
-    if (!detail::all_finite(y) || !detail::all_finite(H)) {
-      r.status = Status::invalid_input;
-      return r;
     }
     return this->template apply_update<Mz>(H, R, y, K);
   }

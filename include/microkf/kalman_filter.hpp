@@ -72,7 +72,7 @@ public:
 
   /// x = F x, P = F P F^T + Q.
   Status predict(const Transition& F, const ProcessNoise& Q) noexcept {
-    OverflowScope scope;
+    detail::StepOverflowScope<T> scope;
     const State x = F * x_;
     return commit_prediction(scope, x, F, Q);
   }
@@ -80,8 +80,7 @@ public:
   /// x = F x + B u, P = F P F^T + Q. Status::invalid_input if u has a NaN or infinity.
   Status predict(const Transition& F, const InputMatrix& B, const Input& u,
                  const ProcessNoise& Q) noexcept {
-    if (!detail::all_finite(u)) return Status::invalid_input;
-    OverflowScope scope;
+    detail::StepOverflowScope<T> scope;  // NaN/Inf in u reaches x: commit_prediction checks
     State x = F * x_;
     if constexpr (Nu > 0) x.noalias() += B * u;
     return commit_prediction(scope, x, F, Q);
@@ -110,17 +109,11 @@ protected:
   UpdateResult<T, Mz> update_impl(const Eigen::Matrix<T, Mz, N>& H,
                                   const Eigen::Matrix<T, Mz, Mz>& R,
                                   const Eigen::Matrix<T, Mz, 1>& z, Gain<Mz>* K) noexcept {
-    if (!detail::all_finite(z)) {
-      UpdateResult<T, Mz> r;
-      r.status = Status::invalid_input;
-      r.innovation.setZero();
-      r.S.setZero();
-      r.log_likelihood = detail::log_likelihood_not_computed<T>();
-      return r;
-    }
+    // A NaN or infinity in z (or H, R) needs no test of its own: it reaches S or the posterior,
+    // which linear_update checks (Status::invalid_input); 0 * NaN is NaN.
     Eigen::Matrix<T, Mz, 1> y;
     {
-      OverflowScope scope;
+      detail::StepOverflowScope<T> scope;
       y = z;
       y.noalias() -= H * x_;
       if (scope.saturated()) {
@@ -150,12 +143,12 @@ protected:
     return r;
   }
 
-  Status commit_prediction(const OverflowScope& scope, const State& x, const Transition& F,
+  Status commit_prediction(const detail::StepOverflowScope<T>& scope, const State& x, const Transition& F,
                            const ProcessNoise& Q) noexcept {
     Covariance P;
     detail::propagate_covariance<T, N>(F, P_, Q, options_.symmetrize, P);
     if (scope.saturated()) return Status::saturated;
-    if (!detail::all_finite(x) || !detail::all_finite(P)) return Status::invalid_input;
+    if (!detail::all_finite(x, P)) return Status::invalid_input;
     x_ = x;
     P_ = P;
     return Status::ok;

@@ -24,5 +24,6 @@
 #include "microkf/update_result.hpp"
 #include "microkf/kalman_filter.hpp"
 #include "microkf/extended_kalman_filter.hpp"
+#include "microkf/steady_state_kalman_filter.hpp"
 #include "microkf/merwe_sigma_points.hpp"
 #include "microkf/unscented_kalman_filter.hpp"

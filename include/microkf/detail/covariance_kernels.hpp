@@ -22,7 +22,11 @@ void propagate_covariance(const Eigen::Matrix<T, N, N>& F, const Eigen::Matrix<T
                           const Eigen::Matrix<T, N, N>& Q, bool symmetric,
                           Eigen::Matrix<T, N, N>& out) noexcept {
   const Eigen::Matrix<T, N, N> FP = F * P;
-  if (symmetric) {
+  if (symmetric && vectorised_products_v<T>) {
+    out.noalias() = FP * F.transpose();
+    out += Q;
+    mirror_lower(out);
+  } else if (symmetric) {
     for (Eigen::Index j = 0; j < N; ++j) {
       for (Eigen::Index i = j; i < N; ++i) {
         T s = Q.coeff(i, j);
@@ -55,6 +59,17 @@ void update_covariance(const Eigen::Matrix<T, N, N>& P, const Eigen::Matrix<T, M
                        const Eigen::Matrix<T, Mz, Mz>& S, const Eigen::Matrix<T, N, Mz>& K,
                        const FilterOptions& options, Eigen::Matrix<T, N, N>& out) noexcept {
   const bool joseph = options.covariance_form == CovarianceForm::joseph;
+  if (options.symmetrize && vectorised_products_v<T>) {
+    out = P;
+    if (joseph) {
+      Eigen::Matrix<T, N, Mz> W = -U;
+      W.noalias() += K * S;
+      out.noalias() += W * K.transpose();
+    }
+    out.noalias() -= K * U.transpose();
+    mirror_lower(out);
+    return;
+  }
   if (options.symmetrize) {
     if (joseph) {
       Eigen::Matrix<T, N, Mz> W;
@@ -122,6 +137,16 @@ template <class T, int N>
 void update_covariance_row(const Eigen::Matrix<T, N, 1>& u, const T& s,
                            const Eigen::Matrix<T, N, 1>& k, bool joseph,
                            Eigen::Matrix<T, N, N>& P) noexcept {
+  if constexpr (vectorised_products_v<T>) {
+    if (joseph) {
+      Eigen::Matrix<T, N, 1> w = -u;
+      w += k * s;
+      P.noalias() += w * k.transpose();
+    }
+    P.noalias() -= k * u.transpose();
+    mirror_lower(P);
+    return;
+  }
   if (joseph) {
     Eigen::Matrix<T, N, 1> w;
     for (Eigen::Index i = 0; i < N; ++i) w.coeffRef(i) = k.coeff(i) * s - u.coeff(i);

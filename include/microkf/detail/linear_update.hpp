@@ -22,12 +22,16 @@ namespace detail {
 
 /// Evaluates an expression whose saturation must not fail the step (the NIS of a huge outlier
 /// legitimately exceeds Q16.16's range; the gate then rejects it). The caller's flag survives.
-template <class F>
-auto without_overflow_flag(F&& f) noexcept {
-  const bool raised = overflow_flag();
-  auto v = f();
-  set_overflow_flag(raised);
-  return v;
+template <class T, class F>
+T without_overflow_flag(F&& f) noexcept {
+  if constexpr (is_fixed_point_v<T>) {
+    const bool raised = overflow_flag();
+    const T v = f();
+    set_overflow_flag(raised);
+    return v;
+  } else {
+    return f();
+  }
 }
 
 template <class T, int N, int Mz>
@@ -83,7 +87,7 @@ UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::M
     r.status = Status::not_positive_definite;
     return r;
   }
-  r.nis = without_overflow_flag([&] { return f.quadratic_form(y); });
+  r.nis = without_overflow_flag<T>([&] { return f.quadratic_form(y); });
   if (options.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood<T, Mz>(f.d, r.nis);
   if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
     r.status = Status::rejected_by_gate;
@@ -126,7 +130,6 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   Eigen::Matrix<T, Mz, 1> pivots;
   Eigen::Matrix<T, Mz, Mz> C;  // lower: C_ji = h_j P^(i-1) h_i^T (C_ii = s_i includes R_ii)
   T nis = T(0);
-  bool nis_saturated = false;
   for (Eigen::Index row = 0; row < Mz; ++row) {
     Eigen::Matrix<T, N, 1> u;
     for (Eigen::Index i = 0; i < N; ++i) {
@@ -158,20 +161,13 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
     const PivotDivider<T> div(s);
     Eigen::Matrix<T, N, 1> k;
     for (Eigen::Index i = 0; i < N; ++i) k.coeffRef(i) = div(u.coeff(i));
-    {
-      const bool raised = overflow_flag();
-      clear_overflow_flag();
-      nis = nis + nis_term(yr, s, div);
-      nis_saturated = nis_saturated || overflow_flag();
-      set_overflow_flag(raised);
-    }
+    nis = without_overflow_flag<T>([&] { return nis + nis_term(yr, s, div); });
     for (Eigen::Index i = 0; i < N; ++i) dx.coeffRef(i) = dx.coeff(i) + k.coeff(i) * yr;
     update_covariance_row<T, N>(u, s, k, joseph, out.P);
     if constexpr (Mz == 1) {
       if (gain != nullptr) gain->col(0) = k;
     }
   }
-  (void)nis_saturated;
   if constexpr (Mz != 1) {
     if (gain != nullptr) gain->setZero();
   }
@@ -207,7 +203,7 @@ UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::
                                   const Eigen::Matrix<T, Mz, 1>& y, const FilterOptions& options,
                                   const T& gate, LinearUpdateOutput<T, N, Mz>& out,
                                   Eigen::Matrix<T, N, Mz>* gain) noexcept {
-  OverflowScope scope;
+  StepOverflowScope<T> scope;
   const bool sequential =
       options.symmetrize && (Mz == 1 || (options.sequential_update && is_diagonal<T, N, Mz>(R)));
   UpdateResult<T, Mz> r = sequential
@@ -216,7 +212,7 @@ UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::
   if (r.status == Status::ok) {
     if (scope.saturated()) {
       r.status = Status::saturated;
-    } else if (!all_finite(out.x) || !all_finite(out.P)) {
+    } else if (!all_finite(out.x, out.P)) {
       r.status = Status::invalid_input;
     }
   } else if (r.status == Status::rejected_by_gate && scope.saturated()) {

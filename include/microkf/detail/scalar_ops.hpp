@@ -3,9 +3,12 @@
 
 #include "microkf/scalar/eigen.hpp"  // NumTraits of the fixed-point and counting scalars
 #include "microkf/scalar/math.hpp"
+#include "microkf/scalar/overflow_flag.hpp"
 #include "microkf/scalar/traits.hpp"
 
 #include <Eigen/Core>
+
+#include <type_traits>
 
 namespace microkf {
 namespace detail {
@@ -60,6 +63,13 @@ bool all_finite(const Eigen::MatrixBase<Derived>& a) noexcept {
   if constexpr (is_fixed_point_v<T>) {
     (void)a;
     return true;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    // v * 0 is +-0 for finite v and NaN for NaN and infinity, so the sum is NaN iff some
+    // coefficient is not finite: one branch-free (vectorised) reduction instead of a test
+    // and branch per coefficient.
+    if (a.size() == 0) return true;
+    const T s = (a.derived().array() * T(0)).sum();
+    return s == s;
   } else {
     for (Eigen::Index j = 0; j < a.cols(); ++j) {
       for (Eigen::Index i = 0; i < a.rows(); ++i) {
@@ -67,6 +77,18 @@ bool all_finite(const Eigen::MatrixBase<Derived>& a) noexcept {
       }
     }
     return true;
+  }
+}
+
+/// all_finite(a) && all_finite(b), as one reduction on IEEE types.
+template <class DA, class DB>
+bool all_finite(const Eigen::MatrixBase<DA>& a, const Eigen::MatrixBase<DB>& b) noexcept {
+  using T = typename DA::Scalar;
+  if constexpr (std::is_floating_point_v<T>) {
+    const T s = (a.derived().array() * T(0)).sum() + (b.derived().array() * T(0)).sum();
+    return s == s;
+  } else {
+    return all_finite(a) && all_finite(b);
   }
 }
 
@@ -81,6 +103,29 @@ bool is_positive_pivot(const T& d) noexcept {
   if (!(d > T(0))) return false;
   return ScalarTraits<T>::is_finite(d);
 }
+
+/// True for the IEEE types, whose small fixed-size Eigen products are vectorised: there a full
+/// product followed by mirroring its lower triangle beats computing one triangle with scalar
+/// loops. Fixed point and wrappers (and an FPU-less microcontroller) take the triangle loops,
+/// which save about half the multiplies.
+template <class T>
+inline constexpr bool vectorised_products_v = std::is_floating_point_v<T>;
+
+/// The saturation watch of one filter step: an OverflowScope on fixed point, nothing on
+/// floating types (which never raise the flag), so a float step touches no thread-local state.
+template <class T, bool Fixed = is_fixed_point_v<T>>
+class StepOverflowScope {
+public:
+  bool saturated() const noexcept { return scope_.saturated(); }
+
+private:
+  OverflowScope scope_;
+};
+template <class T>
+class StepOverflowScope<T, false> {
+public:
+  constexpr bool saturated() const noexcept { return false; }
+};
 
 /// Mirrors the lower triangle of a square matrix into the upper one.
 template <class Derived>
