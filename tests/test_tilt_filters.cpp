@@ -175,8 +175,9 @@ TEMPLATE_TEST_CASE("every scalar runs the whole recording at 26 Hz without satur
     // Distance to double over the first 100 s (rest and planar rotations; in the 3D motion
     // after it the 2D model does not hold and any difference grows). float: round-off only.
     // q16_16: the stored angle resolves 1.4e-5 deg but P_theta ~ 4,000 LSB at rest (0.02%
-    // gain error), measured 0.013 deg. q1_31: P_bias at rest is ~60 LSB, which freezes the
-    // bias variance (docs/tilt.md), measured 0.12 deg; the bounds are about twice those.
+    // gain error), measured 0.013 deg. q1_31: the bias variance at rest is a few LSB and
+    // stalls (docs/tilt.md), measured 0.045 deg (KF, EKF: c = 2^11) and 0.12 deg (hybrid:
+    // c = 2^8); the bounds are about twice the largest.
     const double bound = std::is_same<TestType, float>::value ? 1e-3
                          : std::is_same<TestType, microkf::q16_16>::value ? 0.03 : 0.3;
     const std::size_t first_100_s = static_cast<std::size_t>(100.0 / rate.dt_nominal);

@@ -99,7 +99,8 @@ class TiltRunner {
   TiltRunner(const TiltParams& params, double dt_nominal,
              const microkf::FilterOptions& options = microkf::FilterOptions{})
       : params_(params),
-        units_(TiltUnits<T>::make(dt_nominal, params.gravity)),
+        units_(TiltUnits<T>::make(dt_nominal, params.gravity,
+                                   K == FilterKind::ukf || K == FilterKind::hybrid)),
         filter_(make_filter(options)),
         gravity_(params.gravity, units_) {
     // Unit conversions, formed once in double (stored = SI / unit; covariances times c).

@@ -16,7 +16,7 @@
 //   gyro input u        angle unit per nominal step (so B = dt / dt_nominal = 1 at the nominal
 //                       rate: dt itself is never quantised into the gyro integration)
 //   acceleration        1 m/s^2        2^-6 m/s^2          2 pi g / 0.999 (dz'/dtheta' <= 0.999)
-//   covariance scale c  1              1/2                 2^8
+//   covariance scale c  1              1/2                 2^8 (UKF, hybrid), 2^11 (KF, EKF)
 //
 // The covariance scale c multiplies P0, Q and R alike. The Kalman gain K = P H^T (H P H^T + R)^-1
 // and hence every estimate of the KF and EKF are invariant to it (P, Q, R -> cP, cQ, cR leaves K
@@ -63,10 +63,11 @@ constexpr double kPi = 3.14159265358979323846;
 /// Primary template: IEEE float and double, SI units.
 template <class T>
 struct TiltUnits {
-  static constexpr Units make(double dt_nominal, double gravity) {
+  static constexpr Units make(double dt_nominal, double gravity, bool sigma_points = true) {
     Units u{};
     u.dt_nominal = dt_nominal;
     (void)gravity;
+    (void)sigma_points;
     return u;
   }
   /// Half a turn in stored angle units (the wrap limit).

@@ -8,7 +8,7 @@
 //   ~1e-4 (6 LSB: accumulated to >= 16 LSB before it is added, see tilt_runner.hpp).
 // q1_31 (resolution 2^-31, range [-1, 1)):
 //   angle 2 pi rad (one turn, wrapped to +-1/2), bias 16 pi rad/s, accel 2 pi g / 0.999,
-//   covariance scale 2^8. Why these: in stored units every Kalman gain must stay below 1, and
+//   covariance scale 2^8 for the UKF and hybrid, 2^11 for the KF and EKF. Why these: in stored units every Kalman gain must stay below 1, and
 //   the gain times the measurement slope is P / (P + R / H^2) < 1. For the gravity measurement
 //   the slope dz'/dtheta' = g A / G must itself be below 1, so it is set to 0.999 (G = 2 pi g /
 //   0.999, accelerations up to 6.3 g) and the angle gain stays below 1 whenever
@@ -17,7 +17,9 @@
 //   (0.27 deg)^2): a bias unit of 8 turns/s keeps it at 0.7. Sizes: R of the angle from 1.4e-4 to the cap 0.049, steady-state P_theta ~ 3e-7
 //   (600 LSB), process noise per step ~3e-10 (0.6 LSB: accumulated to >= 16 LSB). The scale is
 //   bounded from above by the UKF: sigma points theta +- sqrt(3 c P_theta) at the 5 deg
-//   ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1).
+//   ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1). Without sigma points (KF,
+//   EKF) the bound is S = P + R < 1 at the two 5 deg caps: c = 2^11, 8 times finer, which
+//   matters for the bias variance at rest (docs/tilt.md).
 #pragma once
 
 #include "tilt_units.hpp"
@@ -32,8 +34,9 @@ namespace tilt {
 template <>
 struct TiltUnits<microkf::q16_16> {
   using T = microkf::q16_16;
-  static constexpr Units make(double dt_nominal, double gravity) {
+  static constexpr Units make(double dt_nominal, double gravity, bool sigma_points = true) {
     Units u{};
+    (void)sigma_points;
     u.angle = 1.0 / 2048.0;
     u.bias = 1.0 / 512.0;
     u.accel = 1.0 / 64.0;
@@ -63,13 +66,18 @@ struct TiltUnits<microkf::q16_16> {
 template <>
 struct TiltUnits<microkf::q1_31> {
   using T = microkf::q1_31;
-  static constexpr Units make(double dt_nominal, double gravity) {
+  /// sigma_points: the filter draws sigma points from P (UKF, hybrid), which bounds c.
+  static constexpr Units make(double dt_nominal, double gravity, bool sigma_points = true) {
     Units u{};
     u.angle = 2.0 * kPi;
     u.bias = 16.0 * kPi;
     u.accel = 2.0 * kPi * gravity / 0.999;
-    u.cov_scale = 256.0;
-    u.spread_shift = 4; // sqrt(256) = 2^4: see GravityMeasurement
+    if (sigma_points) {
+      u.cov_scale = 256.0;
+      u.spread_shift = 4; // sqrt(256) = 2^4: see GravityMeasurement
+    } else {
+      u.cov_scale = 2048.0;  // S = P + R <= 2 c (5 deg / 360 deg)^2 = 0.79 at both caps
+    }
     u.min_noise = 16.0 / 2147483648.0;
     u.dt_nominal = dt_nominal;
     return u;
