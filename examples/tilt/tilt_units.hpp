@@ -21,7 +21,7 @@
 // The covariance scale c multiplies P0, Q and R alike. The Kalman gain K = P H^T (H P H^T + R)^-1
 // and hence every estimate of the KF and EKF are invariant to it (P, Q, R -> cP, cQ, cR leaves K
 // unchanged), so c only moves the covariances up into the resolved range of q1_31: without it
-// the steady-state angle variance (0.012 deg / 360 deg)^2 = 1.1e-9 would be 2.4 LSB. NIS and any
+// the steady-state angle variance (0.015 deg / 360 deg)^2 = 1.7e-9 would be 3.7 LSB. NIS and any
 // innovation gate scale as 1/c. The UKF draws its sigma points from the stored P, so with c != 1
 // its points spread sqrt(c) times wider than the physical uncertainty; the gravity measurement
 // model undoes that for c = 4^k (tilt_model.hpp), so the UKF sees the physical spread too.

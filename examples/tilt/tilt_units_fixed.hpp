@@ -8,17 +8,19 @@
 //   ~1e-4 (6 LSB: accumulated to >= 16 LSB before it is added, see tilt_runner.hpp).
 // q1_31 (resolution 2^-31, range [-1, 1)):
 //   angle 2 pi rad (one turn, wrapped to +-1/2), bias 16 pi rad/s, accel 2 pi g / 0.999,
-//   covariance scale 2^8 for the UKF and hybrid, 2^11 for the KF and EKF. Why these: in stored units every Kalman gain must stay below 1, and
-//   the gain times the measurement slope is P / (P + R / H^2) < 1. For the gravity measurement
-//   the slope dz'/dtheta' = g A / G must itself be below 1, so it is set to 0.999 (G = 2 pi g /
-//   0.999, accelerations up to 6.3 g) and the angle gain stays below 1 whenever
+//   covariance scale 2^8 for the UKF and hybrid, 2^11 for the KF and EKF.
+//   Why these: in stored units every Kalman gain must stay below 1, and the gain times the
+//   measurement slope is P / (P + R / H^2) < 1. For the gravity measurement the slope
+//   dz'/dtheta' = g A / G must itself be below 1, so it is set to 0.999 (G = 2 pi g / 0.999,
+//   accelerations up to 6.3 g), and the angle gain stays below 1 whenever
 //   P / (P + R / H^2) < 0.999, which the variance ceiling guarantees. The bias gain
-//   dK_b/dtheta reaches sqrt(P_b0 / R) / 2 = 5.6 /s at start-up (P_b0 = (3 deg/s)^2, R =
-//   (0.27 deg)^2): a bias unit of 8 turns/s keeps it at 0.7. Sizes: R of the angle from 1.4e-4 to the cap 0.049, steady-state P_theta ~ 3e-7
-//   (600 LSB), process noise per step ~3e-10 (0.6 LSB: accumulated to >= 16 LSB). The scale is
-//   bounded from above by the UKF: sigma points theta +- sqrt(3 c P_theta) at the 5 deg
-//   ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1). Without sigma points (KF,
-//   EKF) the bound is S = P + R < 1 at the two 5 deg caps: c = 2^11, 8 times finer, which
+//   dK_b/dtheta reaches sqrt(P_b0 / R) / 2 = 5.6 /s at start-up (P_b0 = (3 deg/s)^2,
+//   R = (0.27 deg)^2): a bias unit of 8 turns/s keeps it at 0.7.
+//   Sizes at c = 2^8 and 285.7 Hz: R of the angle from 1.4e-4 to the cap 0.049, steady-state
+//   P_theta ~ 4e-7 (1,000 LSB), process noise per step ~3e-10 (0.6 LSB: accumulated to >= 16
+//   LSB). The UKF bounds the scale from above: sigma points theta +- sqrt(3 c P_theta) at the
+//   5 deg ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1). Without sigma points
+//   (KF, EKF) the bound is S = P + R < 1 at the two 5 deg caps: c = 2^11, 8 times finer, which
 //   matters for the bias variance at rest (docs/tilt.md).
 #pragma once
 
