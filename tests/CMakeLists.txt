@@ -46,6 +46,16 @@ microkf_add_test(test_counted test_counted.cpp)
 microkf_add_test(test_scalar_eigen test_scalar_eigen.cpp)
 microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)
 
+# Operation counts of every filter step on Counted<double> equal microkf/complexity.hpp. The
+# sweep over (n, m, p) is split into slices, one translation unit each, so the Eigen
+# instantiations build in parallel. Counting needs no optimisation, and -O0 builds these
+# instantiation-heavy units about three times faster; the operations executed, and so the
+# counts, do not depend on it.
+microkf_add_test(test_complexity_ukf test_complexity_ukf_1.cpp test_complexity_ukf_2.cpp)
+foreach(t test_complexity_ukf)
+  target_compile_options(${t} PRIVATE -O0)
+endforeach()
+
 # Reliability (docs/reliability.md): the bad-input matrix on every filter and scalar.
 microkf_add_test(test_bad_input_kf test_bad_input_kf.cpp)
 microkf_add_test(test_bad_input_ekf test_bad_input_ekf.cpp)

@@ -1,0 +1,10 @@
+// UnscentedKalmanFilter (unscented predict and update) and the hybrid filter (linear predict,
+// unscented update) operation counts equal the closed forms: sweep points [0, 36).
+#include "test_complexity_filters.hpp"
+
+TEST_CASE("UnscentedKalmanFilter and hybrid operation counts equal the closed forms, sweep points 0-36",
+          "[complexity][ukf][hybrid]") {
+  complexity_test::UnscentedCounts t;
+  complexity_test::for_points<0, 36>(t);
+  CHECK(t.points == 36 - 0);
+}
