@@ -89,3 +89,13 @@ microkf_add_test(test_kalman_filter_status test_kalman_filter_status.cpp)
 
 microkf_add_test(test_kalman_filter_equivalence test_kalman_filter_equivalence.cpp)
 microkf_add_test(test_steady_state_kalman_filter test_steady_state_kalman_filter.cpp)
+# Zero heap during filter steps (counting global operator new).
+microkf_add_test(test_long_run_no_heap test_long_run_no_heap.cpp)
+target_include_directories(test_long_run_no_heap PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks/long_run"
+  "${PROJECT_SOURCE_DIR}/examples/tilt")
+
+# libFuzzer harnesses (Clang only; tests/fuzz/run_fuzzers.sh builds and runs them).
+option(MICROKF_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (Clang)" OFF)
+if(MICROKF_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -15,6 +15,7 @@
 
 #include <microkf/scalar/fixed.hpp>
 
+#include <cmath>
 #include <cstdio>
 
 namespace {
@@ -59,4 +60,41 @@ TEST_CASE("long run, 10^5 steps: UKF on q16_16 and q1_31", "[long_run][ukf]") {
 TEST_CASE("long run, 10^5 steps: hybrid on q16_16 and q1_31", "[long_run][hybrid]") {
   long_run_check<tilt::FilterKind::hybrid, microkf::q16_16>("hybrid q16_16");
   long_run_check<tilt::FilterKind::hybrid, microkf::q1_31>("hybrid q1_31");
+}
+
+// At 180 deg: the prediction lies just beyond half a turn while the accelerometer angle is just
+// inside -half a turn. The 10^7-step run found the KF runner's innovation saturating there on
+// q1_31 (20 times: measured - prior = -1.0001 turn; fixed in tilt_runner.hpp); this is that
+// step, made deterministic, for every filter kind and fixed-point scalar.
+template <tilt::FilterKind K, class T>
+void across_180(const char* label) {
+  const double dt = 1.0 / 285.7, g = 9.80665, eps = 1e-4;
+  tilt::TiltRunner<K, T, double> runner(tilt::TiltParams{}, dt);
+  tilt::ImuSample<double> s{};
+  s.acc_y = g * std::sin(long_run::kPi - eps);  // 180 deg - 0.006 deg
+  s.acc_z = g * std::cos(long_run::kPi - eps);
+  microkf::clear_overflow_flag();
+  REQUIRE(runner.step(s, dt) == microkf::Status::ok);  // initialises at 180 - 0.006 deg
+  s.gyr_x = 0.5;                                      // +0.1 deg over the step: beyond 180
+  s.acc_y = g * std::sin(-long_run::kPi + eps);       // -180 + 0.006 deg
+  s.acc_z = g * std::cos(-long_run::kPi + eps);
+  const microkf::Status st = runner.step(s, dt);
+  INFO(label);
+  CHECK(st == microkf::Status::ok);
+  CHECK_FALSE(microkf::overflow_flag());
+  // The estimate stays at 180 deg (within 0.2 deg), on either side of the wrap.
+  CHECK(std::abs(long_run::wrap(static_cast<double>(runner.angle()) - long_run::kPi)) < 0.2 / long_run::kDeg);
+}
+
+TEST_CASE("long run: one step across 180 deg, every tilt filter on q16_16 and q1_31", "[long_run][wrap]") {
+  across_180<tilt::FilterKind::kf, microkf::q16_16>("kf q16_16");
+  across_180<tilt::FilterKind::kf, microkf::q1_31>("kf q1_31");
+#ifdef TILT_HAVE_EKF
+  across_180<tilt::FilterKind::ekf, microkf::q16_16>("ekf q16_16");
+  across_180<tilt::FilterKind::ekf, microkf::q1_31>("ekf q1_31");
+#endif
+  across_180<tilt::FilterKind::ukf, microkf::q16_16>("ukf q16_16");
+  across_180<tilt::FilterKind::ukf, microkf::q1_31>("ukf q1_31");
+  across_180<tilt::FilterKind::hybrid, microkf::q16_16>("hybrid q16_16");
+  across_180<tilt::FilterKind::hybrid, microkf::q1_31>("hybrid q1_31");
 }

@@ -4,7 +4,7 @@
 // (10^7 steps) and tests/test_long_run.cpp (10^5 steps in the suite).
 //
 // Truth (rotation about the sensor x axis, sample period dt = 1 / 285.7 s as in the BROAD
-// recordings the tilt demo processes):
+// recordings the tilt demo processes; Config changes the motion):
 //   theta(t) = 2 pi t / 600 s + 1.0 sin(2 pi t / 40 s) + 0.3 sin(2 pi t / 7.3 s)  (rad)
 // one full turn every 10 minutes (so the estimate crosses +-180 deg and the wrap is exercised),
 // plus swings up to 0.5 rad/s. Gyro: gyr_x = dtheta/dt + b + n_g, n_g ~ N(0, N^2 / dt), gyr_y,z
@@ -72,6 +72,10 @@ struct Config {
   double warmup = 60.0;               ///< s excluded from the statistics
   long block = 100000;                ///< steps per block RMS
   double divergence_deg = 5.0;        ///< |angle error| beyond this after warm-up: diverged
+  // The motion: theta(t) = offset + turn_rate t + swing1 sin(2 pi t / 40 s) + swing2 sin(2 pi t / 7.3 s).
+  double offset = 0.0;                ///< rad
+  double turn_rate = 2 * kPi / 600.0; ///< rad/s: a full turn every 10 minutes
+  double swing1 = 1.0, swing2 = 0.3;  ///< rad
 };
 
 struct Stats {
@@ -100,7 +104,10 @@ Stats run(const Config& cfg, const tilt::TiltParams& params = tilt::TiltParams{}
   const double g = params.gravity, sa = params.accel_noise;
   const double sg = params.gyro_noise_density / std::sqrt(cfg.dt);
   const double sb = params.bias_random_walk * std::sqrt(cfg.dt);
-  const double w0 = 2 * kPi / 600.0, w1 = 2 * kPi / 40.0, w2 = 2 * kPi / 7.3;
+  const double w0 = cfg.turn_rate, w1 = 2 * kPi / 40.0, w2 = 2 * kPi / 7.3;
+  const auto truth = [&](double t) {
+    return cfg.offset + w0 * t + cfg.swing1 * std::sin(w1 * t) + cfg.swing2 * std::sin(w2 * t);
+  };
   double bias = cfg.initial_bias;
   Stats st;
   const long warm = static_cast<long>(cfg.warmup / cfg.dt);
@@ -111,11 +118,9 @@ Stats run(const Config& cfg, const tilt::TiltParams& params = tilt::TiltParams{}
   const std::clock_t cpu_start = std::clock();
   for (long k = 0; k < cfg.steps; ++k) {
     const double t = static_cast<double>(k) * cfg.dt;
-    const double theta = w0 * t + 1.0 * std::sin(w1 * t) + 0.3 * std::sin(w2 * t);
+    const double theta = truth(t);
     // Mean rate over the step (theta(t) - theta(t - dt)) / dt: what an integrating gyro reports.
-    const double tp = t - cfg.dt;
-    const double theta_prev = w0 * tp + 1.0 * std::sin(w1 * tp) + 0.3 * std::sin(w2 * tp);
-    const double rate = (theta - theta_prev) / cfg.dt;
+    const double rate = (theta - truth(t - cfg.dt)) / cfg.dt;
     tilt::ImuSample<double> s;
     s.gyr_x = rate + bias + sg * rng.normal();
     s.gyr_y = sg * rng.normal();
