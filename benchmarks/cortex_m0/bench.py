@@ -543,7 +543,9 @@ def run_fil(args):
         board = Board(samples)
         emu = M0Emulator(Firmware.load(elf), board)
         reset = emu.run_reset("main")
-        limit = args.max_instructions
+        # A firmware that stops consuming samples (e.g. it found no IMU) must not run forever:
+        # allow generously more instructions per sample than any variant needs (< 100,000).
+        limit = args.max_instructions or (len(samples) + 2) * 500_000
         emu.run_until(emu.fw.address("main"), 0x1FFF0000, limit)
         text = board.uart_out.decode("ascii", errors="replace")
         with open(os.path.join(args.out, f"uart_{name}.txt"), "w", newline="") as f:
@@ -700,7 +702,8 @@ def main():
                            help="samples (spread over the run) whose cost is measured")
             s.add_argument("--profile-top", type=int, default=12)
         else:
-            s.add_argument("--max-instructions", type=int, default=200_000_000)
+            s.add_argument("--max-instructions", type=int, default=0,
+                           help="instruction limit of the run (default: 500,000 per sample)")
     for name in ("report", "goals"):
         r = sub.add_parser(name)
         r.add_argument("out_dir")
