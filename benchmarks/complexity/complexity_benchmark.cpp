@@ -37,6 +37,7 @@ struct Options {
   double budget = 0.10;
   int sweep_max = 32;
   std::string output = "out/complexity";
+  std::string measured;  // steps.json of the emulated M0+ benchmark; default beside the output
   bool plot = true;
 };
 
@@ -53,6 +54,8 @@ void usage(std::FILE* to) {
                "  --budget FRACTION     CPU budget for the largest-n search (default 0.10 = 10 %%)\n"
                "  --sweep-max N         largest n of the sweep (default 32)\n"
                "  --output DIR          where CSV and PNG go (default out/complexity)\n"
+               "  --measured FILE       steps.json of the emulated Cortex-M0+ benchmark for the\n"
+               "                        closed loop (default: DIR/../cortex_m0/steps.json)\n"
                "  --no-plot             do not run the plot script\n");
 }
 
@@ -170,6 +173,8 @@ bool parse_args(int argc, char** argv, Options& o) {
       ok = parse_int(v, 1, 4096, o.sweep_max);
     } else if (a == "--output") {
       o.output = v;
+    } else if (a == "--measured") {
+      o.measured = v;
     } else {
       std::fprintf(stderr, "complexity_benchmark: unknown option %s\n", a.c_str());
       usage(stderr);
@@ -185,8 +190,9 @@ bool parse_args(int argc, char** argv, Options& o) {
 }
 
 cx::Arithmetic arithmetic_of(mcu::Format f) {
+  // float and double take the IEEE kernels (full products mirrored, finiteness reductions).
   return (f == mcu::Format::q16_16 || f == mcu::Format::q1_31) ? cx::Arithmetic::fixed
-                                                               : cx::Arithmetic::floating;
+                                                               : cx::Arithmetic::ieee;
 }
 
 std::vector<const mcu::CostProfile*> selected_profiles(const Options& o) {
@@ -246,7 +252,9 @@ void print_point_table(const Options& o, const std::vector<const mcu::CostProfil
   for (auto fmt : o.formats) {
     const auto arith = arithmetic_of(fmt);
     std::printf("\n-- %s arithmetic (%s)\n", mcu::to_string(fmt),
-                arith == cx::Arithmetic::fixed ? "divisions per value" : "reciprocal per pivot");
+                arith == cx::Arithmetic::fixed
+                    ? "triangle kernels, a division per value"
+                    : "IEEE kernels: full products mirrored, finiteness reductions, reciprocal per pivot");
     std::printf("%-14s %4s %3s %3s %7s %7s %5s %5s %8s  %-22s", "filter", "n", "m", "p", "adds",
                 "muls", "divs", "sqrts", "total", "calls");
     for (const auto* pr : profiles)
@@ -290,6 +298,7 @@ void print_breakdown(const Options& o) {
     print_op_row("predict: sigma points", c.predict.sigma_points);
     print_op_row("predict: state", c.predict.state);
     print_op_row("predict: covariance", c.predict.covariance);
+    print_op_row("predict: finiteness", c.predict.checks);
     print_op_row("update: sigma points", c.update.sigma_points);
     print_op_row("update: innovation", c.update.innovation);
     print_op_row("update: S and factor", c.update.innovation_covariance);
@@ -297,6 +306,7 @@ void print_breakdown(const Options& o) {
     print_op_row("update: x correction", c.update.state_correction);
     print_op_row("update: P correction", c.update.covariance_correction);
     print_op_row("update: NIS", c.update.statistics);
+    print_op_row("update: finiteness", c.update.checks);
     print_op_row("step total", c.total());
   }
 }
@@ -439,12 +449,21 @@ int main(int argc, char** argv) {
   }
   std::printf("[%8.1f ms] largest-n search done -> %s\n", ms_since(t0), largest_csv.c_str());
 
-  microkf_bench::print_closed_loop(o.output);
+  {
+    std::string measured = o.measured;
+    if (measured.empty()) {
+      const std::size_t slash = o.output.find_last_of('/');
+      const std::string parent = slash == std::string::npos ? "." : o.output.substr(0, slash);
+      measured = parent + "/cortex_m0/steps.json";
+    }
+    microkf_bench::print_closed_loop(measured, o.output + "/closed_loop.csv");
+  }
 
   if (o.plot) {
     const std::string png = o.output + "/complexity.png";
     const std::string cmd = std::string("\"") + MICROKF_PYTHON + "\" \"" + MICROKF_PLOT_SCRIPT +
-                            "\" \"" + csv + "\" \"" + png + "\"";
+                            "\" \"" + csv + "\" \"" + png + "\" --rate=" +
+                            std::to_string(o.rate_hz) + " --budget=" + std::to_string(o.budget);
     std::printf("[%8.1f ms] plotting: %s\n", ms_since(t0), cmd.c_str());
     std::fflush(stdout);
     const int rc = std::system(cmd.c_str());

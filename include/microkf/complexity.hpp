@@ -148,9 +148,18 @@ constexpr Ops eigen_product(count_t a, count_t b, count_t c,
 // ---------------------------------------------------------------------------------------------
 // Step costs, split into the sub-steps a reader wants to see.
 
-/// Division by a pivot costs one division per pivot and a multiplication per value on floating
-/// types, a division per value on fixed point (detail::PivotDivider); the counts differ.
-enum class Arithmetic : std::uint8_t { floating, fixed };
+/// Which code paths a scalar takes; the counts differ.
+///  - floating: a floating-point type the library does not treat as IEEE-vectorisable, i.e.
+///    Counted<double> (what the tests count): covariance kernels as triangle loops, finiteness
+///    tests free (a classification per value).
+///  - ieee: float and double themselves (detail::vectorised_products_v): the covariance kernels
+///    are full Eigen products whose lower triangle is mirrored, and every finiteness test is a
+///    reduction sum(v * 0) (one multiplication per value, one addition per value but one).
+///    On a core without SIMD (the Cortex-M0+, EIGEN_DONT_VECTORIZE) this is what a float filter
+///    executes. Derived from the code; Counted cannot take this path, so it is not counted.
+///  - fixed: q16_16, q1_31: triangle loops, and a division by a pivot is a division per value
+///    instead of one reciprocal and a multiplication per value (detail::PivotDivider).
+enum class Arithmetic : std::uint8_t { floating, ieee, fixed };
 
 /// Measurement update of the KF and EKF: FilterOptions::covariance_form and
 /// FilterOptions::sequential_update (with a diagonal R). With symmetrisation on (the default), an
@@ -166,8 +175,9 @@ struct PredictCost {
   Ops sigma_points;  ///< UKF: Cholesky of (n+lambda) P and the 2n+1 points
   Ops state;         ///< x = F x (+ B u), or the unscented mean
   Ops covariance;    ///< P = F P F^T + Q, or the unscented covariance
+  Ops checks;        ///< finiteness reductions (Arithmetic::ieee only)
   Calls calls;
-  constexpr Ops total() const noexcept { return sigma_points + state + covariance; }
+  constexpr Ops total() const noexcept { return sigma_points + state + covariance + checks; }
 };
 
 struct UpdateCost {
@@ -178,10 +188,11 @@ struct UpdateCost {
   Ops state_correction;       ///< x = x + K y
   Ops covariance_correction;  ///< P correction
   Ops statistics;             ///< NIS y^T S^-1 y (and what the gate needs)
+  Ops checks;                 ///< finiteness reductions (Arithmetic::ieee only)
   Calls calls;
   constexpr Ops total() const noexcept {
     return sigma_points + innovation + innovation_covariance + gain + state_correction +
-           covariance_correction + statistics;
+           covariance_correction + statistics + checks;
   }
 };
 
@@ -265,21 +276,44 @@ constexpr Ops ldlt_quadratic_form(count_t m, Arithmetic a) noexcept {
 
 /// propagate_covariance (detail/covariance_kernels.hpp): FP = F P (an Eigen product), then the
 /// lower triangle of (FP) F^T + Q as Q_ij + sum_k FP_ik F_jk (n mul + n add per entry).
-constexpr Ops propagate_covariance(count_t n) noexcept {
+/// IEEE types: the full product (FP) F^T, then + Q, then the mirror.
+constexpr Ops propagate_covariance(count_t n, Arithmetic a = Arithmetic::floating) noexcept {
+  if (a == Arithmetic::ieee) return eigen_product(n, n, n) + eigen_product(n, n, n) + sum(n, n);
   return eigen_product(n, n, n) + Ops{tri(n) * n, tri(n) * n, 0, 0};
+}
+
+/// detail::all_finite on `values` coefficients (or on two matrices together, `values` in all):
+/// free on wrappers and fixed point; on IEEE types the reduction sum(v * 0).
+constexpr Ops finiteness(count_t values, Arithmetic a, count_t matrices = 1) noexcept {
+  if (a != Arithmetic::ieee || values == 0) return Ops{};
+  return Ops{values - matrices + (matrices - 1), values, 0, 0};
 }
 
 /// update_covariance, symmetric evaluation. Joseph: W = K S - U (n m entries of m mul + m add
 /// from -U), then per lower entry P_ij + sum_c (W_ic K_jc - K_ic U_jc): 2m mul + 2m add.
 /// Short: per lower entry P_ij - sum_c K_ic U_jc: m mul + m sub.
-constexpr Ops update_covariance_symmetric(count_t n, count_t m, bool joseph) noexcept {
+constexpr Ops update_covariance_symmetric(count_t n, count_t m, bool joseph,
+                                          Arithmetic a = Arithmetic::floating) noexcept {
+  if (a == Arithmetic::ieee) {
+    // out = P; [W = -U; W += K S; out += W K^T;] out -= K U^T; mirror.
+    const Ops correction = eigen_product(n, m, n, Assign::subtract);
+    if (!joseph) return correction;
+    return eigen_product(n, m, m, Assign::add) + eigen_product(n, m, n, Assign::add) + correction;
+  }
   if (joseph) return Ops{n * m * m, n * m * m, 0, 0} + Ops{2 * m * tri(n), 2 * m * tri(n), 0, 0};
   return Ops{m * tri(n), m * tri(n), 0, 0};
 }
 
 /// update_covariance_row (one sequential row). Joseph: w = k s - u (n mul + n sub), then per
 /// lower entry P_ij + w_i k_j - k_i u_j (2 mul + 2 add). Short: P_ij - k_i u_j.
-constexpr Ops update_covariance_row(count_t n, bool joseph) noexcept {
+constexpr Ops update_covariance_row(count_t n, bool joseph,
+                                    Arithmetic a = Arithmetic::floating) noexcept {
+  if (a == Arithmetic::ieee) {
+    // [w = -u; w += k * s; P += w k^T;] P -= k u^T (outer products); mirror.
+    const Ops correction = eigen_product(n, 1, n, Assign::subtract);
+    if (!joseph) return correction;
+    return Ops{n, n, 0, 0} + eigen_product(n, 1, n, Assign::add) + correction;
+  }
   if (joseph) return Ops{n, n, 0, 0} + Ops{2 * tri(n), 2 * tri(n), 0, 0};
   return Ops{tri(n), tri(n), 0, 0};
 }
@@ -300,7 +334,9 @@ constexpr UpdateCost batch_update(count_t n, count_t m, bool joseph, Arithmetic 
   c.statistics = kernel::ldlt_quadratic_form(m, a);            // NIS = y^T S^-1 y
   c.gain = kernel::ldlt_solve(m, n, a);                     // S K^T = U^T on n columns
   c.state_correction = eigen_product(n, m, 1, Assign::add);  // x += K y
-  c.covariance_correction = kernel::update_covariance_symmetric(n, m, joseph);
+  c.covariance_correction = kernel::update_covariance_symmetric(n, m, joseph, a);
+  // all_finite(S), then all_finite(x+, P+) in linear_update.
+  c.checks = kernel::finiteness(m * m, a) + kernel::finiteness(n + n * n, a, 2);
   return c;
 }
 
@@ -322,7 +358,8 @@ constexpr UpdateCost sequential_update(count_t n, count_t m, bool joseph, Arithm
   c.gain = m * Ops{n * n, n * n, 0, 0} + m * kernel::divide_by_pivot(n, a);
   c.statistics = fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, 0, 0};  // NIS += y' * div(y')
   c.state_correction = Ops{m * n, m * n, 0, 0} + sum(n, 1);      // dx += k y', then x + dx
-  c.covariance_correction = m * kernel::update_covariance_row(n, joseph);
+  c.covariance_correction = m * kernel::update_covariance_row(n, joseph, a);
+  c.checks = kernel::finiteness(n + n * n, a, 2);  // all_finite(x+, P+) in linear_update
   return c;
 }
 
@@ -337,12 +374,15 @@ constexpr UpdateCost linear_update(count_t n, count_t m, UpdateForm form, Arithm
 // ---------------------------------------------------------------------------------------------
 // KalmanFilter (kalman_filter.hpp), default options (symmetric kernels).
 
-/// predict(F, Q) (p = 0) or predict(F, B, u, Q): x = F x (+ B u), P = F P F^T + Q.
-constexpr PredictCost kf_predict(count_t n, count_t p) noexcept {
+/// predict(F, Q) (p = 0) or predict(F, B, u, Q): x = F x (+ B u), P = F P F^T + Q, then
+/// all_finite(x, P).
+constexpr PredictCost kf_predict(count_t n, count_t p,
+                                 Arithmetic a = Arithmetic::floating) noexcept {
   PredictCost c;
   c.state = eigen_product(n, n, 1);
   if (p > 0) c.state += eigen_product(n, p, 1, Assign::add);
-  c.covariance = kernel::propagate_covariance(n);
+  c.covariance = kernel::propagate_covariance(n, a);
+  c.checks = kernel::finiteness(n + n * n, a, 2);
   return c;
 }
 
@@ -414,9 +454,12 @@ constexpr Ops inverse_lapack_order(count_t m, Arithmetic a) noexcept {
 } // namespace kernel
 
 /// Sigma points from (x, P): floating, (n + lambda) P (n^2 mul), its Cholesky factor, x +- U.
-/// Fixed point factors P and scales the upper triangle of U by sqrt(n + lambda) instead.
-constexpr Ops ukf_sigma_points(count_t n, Arithmetic a = Arithmetic::floating) noexcept {
-  const Ops scale = a == Arithmetic::fixed ? Ops{0, kernel::tri(n), 0, 0} : Ops{0, n * n, 0, 0};
+/// Fixed point factors P and scales the upper triangle of U by the mantissa of
+/// sqrt(n + lambda) and `doublings` doublings (its binary exponent; 0 when sqrt(n + lambda) < 1).
+constexpr Ops ukf_sigma_points(count_t n, Arithmetic a = Arithmetic::floating,
+                               count_t doublings = 0) noexcept {
+  const Ops scale = a == Arithmetic::fixed ? Ops{kernel::tri(n) * doublings, kernel::tri(n), 0, 0}
+                                           : Ops{0, n * n, 0, 0};
   return scale + kernel::cholesky(n) + kernel::draw_sigma_points(n);
 }
 
@@ -449,10 +492,21 @@ constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic:
   UpdateCost c;
   c.sigma_points = ukf_sigma_points(n, a);
   c.innovation = kernel::weighted_mean(m, s) + sum(m, 1);
-  c.innovation_covariance = kernel::residuals(m, s) + kernel::weighted_covariance(m, s) +
-                            kernel::positive_definite_ldlt(m) + kernel::inverse_lapack_order(m, a);
-  c.statistics = Ops{m * m - 1, m * m + m, 0, 0};  // (y^T S^-1) y
-  c.gain = kernel::residuals(n, s) + kernel::weighted_cross_covariance(n, m, s) + product(n, m, m);
+  c.innovation_covariance = kernel::residuals(m, s) + kernel::weighted_covariance(m, s);
+  c.gain = kernel::residuals(n, s) + kernel::weighted_cross_covariance(n, m, s);
+  if (a == Arithmetic::fixed) {
+    // S^-1 overflows the Q formats: S = L D L^T, NIS from the factor, S K^T = Pxz^T solved.
+    c.innovation_covariance += kernel::ldlt_compute(m, a);
+    c.statistics = kernel::ldlt_quadratic_form(m, a);
+    c.gain += kernel::ldlt_solve(m, n, a);
+  } else {
+    // FilterPy's way: LDL^T positive-definiteness test, S^-1 in LAPACK order, (y^T S^-1) y,
+    // K = Pxz S^-1.
+    c.innovation_covariance +=
+        kernel::positive_definite_ldlt(m) + kernel::inverse_lapack_order(m, a);
+    c.statistics = Ops{m * m - 1, m * m + m, 0, 0};
+    c.gain += product(n, m, m);
+  }
   c.state_correction = product(n, m, 1) + sum(n, 1);
   c.covariance_correction = product(m, m, n) + Ops{kernel::tri(n) * m, kernel::tri(n) * m, 0, 0};
   c.calls.h = s;
@@ -464,10 +518,13 @@ constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic:
 // ---------------------------------------------------------------------------------------------
 // ExtendedKalmanFilter (extended_kalman_filter.hpp).
 
-/// predict(process, u, dt): x = f(x, u, dt), F = df/dx, Q = noise(dt), P = F P F^T + Q.
-constexpr PredictCost ekf_predict(count_t n) noexcept {
+/// predict(process, u, dt): all_finite(u), F = df/dx, x = f(x, u, dt), Q = noise(dt),
+/// P = F P F^T + Q, all_finite(x, P).
+constexpr PredictCost ekf_predict(count_t n, count_t p = 0,
+                                  Arithmetic a = Arithmetic::floating) noexcept {
   PredictCost c;
-  c.covariance = kernel::propagate_covariance(n);
+  c.covariance = kernel::propagate_covariance(n, a);
+  c.checks = kernel::finiteness(p, a) + kernel::finiteness(n + n * n, a, 2);
   c.calls.f = 1;
   c.calls.f_jacobian = 1;
   c.calls.q = 1;
@@ -486,15 +543,21 @@ constexpr UpdateCost ekf_update(count_t n, count_t m, UpdateForm form = UpdateFo
 }
 
 // ---------------------------------------------------------------------------------------------
-// Steady-state (constant-gain) filter.
+// SteadyStateKalmanFilter (steady_state_kalman_filter.hpp): the gain K and the factor of S are
+// fixed by design(); a step is predict(u) and update(z).
 
-/// One step: x = F x + B u, then x = x + K (z - H x) with the gain fixed at set-up.
-constexpr StepCost steady_state_step(count_t n, count_t m, count_t p) noexcept {
+/// predict(u): x = F x (+ B u); update(z): y = z - H x, NIS = y^T S^-1 y from the stored
+/// L D L^T of S, x += K y.
+constexpr StepCost steady_state_step(count_t n, count_t m, count_t p,
+                                     Arithmetic a = Arithmetic::floating) noexcept {
   StepCost c;
-  c.predict.state = product(n, n, 1);
-  if (p > 0) c.predict.state += product(n, p, 1) + sum(n, 1);
-  c.update.innovation = product(m, n, 1) + sum(m, 1);
-  c.update.state_correction = product(n, m, 1) + sum(n, 1);
+  c.predict.state = eigen_product(n, n, 1);
+  if (p > 0) c.predict.state += eigen_product(n, p, 1, Assign::add);
+  c.predict.checks = kernel::finiteness(n, a);  // all_finite(x)
+  c.update.innovation = eigen_product(m, n, 1, Assign::subtract);
+  c.update.statistics = kernel::ldlt_quadratic_form(m, a);
+  c.update.state_correction = eigen_product(n, m, 1, Assign::add);
+  c.update.checks = kernel::finiteness(n, a);  // all_finite(x)
   return c;
 }
 
@@ -504,13 +567,14 @@ constexpr StepCost steady_state_step(count_t n, count_t m, count_t p) noexcept {
 constexpr StepCost step(Filter f, count_t n, count_t m, count_t p,
                         Arithmetic a = Arithmetic::floating) noexcept {
   switch (f) {
-    case Filter::kf: return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::joseph, a)};
+    case Filter::kf: return StepCost{kf_predict(n, p, a), kf_update(n, m, UpdateForm::joseph, a)};
     case Filter::kf_short:
-      return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::short_form, a)};
+      return StepCost{kf_predict(n, p, a), kf_update(n, m, UpdateForm::short_form, a)};
     case Filter::kf_sequential:
-      return StepCost{kf_predict(n, p), kf_update(n, m, UpdateForm::sequential_joseph, a)};
-    case Filter::steady_state: return steady_state_step(n, m, p);
-    case Filter::ekf: return StepCost{ekf_predict(n), ekf_update(n, m, UpdateForm::joseph, a)};
+      return StepCost{kf_predict(n, p, a), kf_update(n, m, UpdateForm::sequential_joseph, a)};
+    case Filter::steady_state: return steady_state_step(n, m, p, a);
+    case Filter::ekf:
+      return StepCost{ekf_predict(n, p, a), ekf_update(n, m, UpdateForm::joseph, a)};
     case Filter::ukf: return StepCost{ukf_predict(n, a), ukf_update(n, m, a)};
     case Filter::hybrid: return StepCost{ukf_linear_predict(n, p), ukf_update(n, m, a)};
   }
