@@ -101,19 +101,38 @@ inline std::string read_file(const std::string& path) {
   return s.str();
 }
 
-/// Prints the comparison for every tilt variant and scalar found in `steps_json` (a path);
-/// returns false when there is nothing to compare with.
+/// Mean step cycles recorded in docs/cortex_m0_benchmark.md (bash benchmarks/cortex_m0/run.sh
+/// build/cortex-m0plus out/cortex_m0: 2,599 steps of BROAD trial 02 at 26 Hz, 0 wait states),
+/// used when no steps.json of a fresh run is found. In steps.json's format.
+inline const char* recorded_steps_json() {
+  return "{\"variant\": \"kf_float\", \"step_cycles_mean\": 20456}"
+         "{\"variant\": \"kf_q16_16\", \"step_cycles_mean\": 30510}"
+         "{\"variant\": \"kf_q1_31\", \"step_cycles_mean\": 22089}"
+         "{\"variant\": \"ekf_float\", \"step_cycles_mean\": 30406}"
+         "{\"variant\": \"ekf_q16_16\", \"step_cycles_mean\": 40794}"
+         "{\"variant\": \"ekf_q1_31\", \"step_cycles_mean\": 31529}"
+         "{\"variant\": \"ukf_float\", \"step_cycles_mean\": 72885}"
+         "{\"variant\": \"ukf_q16_16\", \"step_cycles_mean\": 71124}"
+         "{\"variant\": \"ukf_q1_31\", \"step_cycles_mean\": 69148}"
+         "{\"variant\": \"hybrid_float\", \"step_cycles_mean\": 60514}"
+         "{\"variant\": \"hybrid_q16_16\", \"step_cycles_mean\": 60719}"
+         "{\"variant\": \"hybrid_q1_31\", \"step_cycles_mean\": 58461}";
+}
+
+/// Prints the comparison for every tilt variant and scalar found in `steps_json` (a path; the
+/// recorded figures when it does not exist); returns false when there is nothing to compare.
 inline bool print_closed_loop(const std::string& steps_json, const std::string& csv_path) {
-  const std::string json = read_file(steps_json);
+  std::string json = read_file(steps_json);
   std::printf("\n== closed loop: predicted against emulated STM32L053 cycles, tilt case (n=2, p=1)\n");
   if (json.empty()) {
-    std::printf("   no emulator measurement found (%s): run benchmarks/cortex_m0/run.sh first,\n"
-                "   or pass --measured <steps.json>\n",
+    json = recorded_steps_json();
+    std::printf("   measured: no %s (run benchmarks/cortex_m0/run.sh, or --measured FILE);\n"
+                "   using the figures recorded in docs/cortex_m0_benchmark.md\n",
                 steps_json.c_str());
-    return false;
+  } else {
+    std::printf("   measured: %s (step_cycles_mean: the whole firmware step, 0 wait states)\n",
+                steps_json.c_str());
   }
-  std::printf("   measured: %s (step_cycles_mean: the whole firmware step, 0 wait states)\n",
-              steps_json.c_str());
   std::printf("%-18s %14s %16s %16s %9s\n", "variant", "filter ops", "predicted", "measured",
               "error");
   std::FILE* csv = std::fopen(csv_path.c_str(), "w");
