@@ -2,11 +2,13 @@
 // double and float as the reference points, Fixed against the double solution, Counted<double>
 // bit for bit against double (the decompositions run the very same operations).
 //
-// Tolerances for Fixed: the matrices are diagonally dominant and symmetric positive definite
-// with condition numbers below 4, built so the factors and solutions stay well inside the
-// range. Each of the O(n^2) rounded operations of a factorisation and the two triangular solves
-// errs by at most 0.5 ulp; amplified by the condition number that is under 4 * 3 * n^2 * 0.5
-// = 96 ulp for n = 4 (a loose, not a tight, bound); the test allows 96 ulp of the format.
+// Tolerances: the matrices are diagonally dominant and symmetric positive definite with
+// condition numbers below 4, built so factors and solutions stay well inside every format's
+// range. Each solution component depends on at most 2n rounded operations along its path
+// (factorisation column, forward and back substitution), each off by at most 0.5 ulp; to first
+// order the condition number amplifies that to 4 * 2n * 0.5 = 16 ulp for n = 4, the tolerance
+// used for every scalar (measured: at most 2 ulp).
+
 #include <microkf_test/catch.hpp>
 
 #include "microkf/scalar/eigen.hpp"
@@ -78,7 +80,7 @@ void check_solves() {
   const Eigen::Matrix<T, N, 1> x_ldlt = a.ldlt().solve(b);
   const Eigen::Matrix<T, N, 1> x_lu = a.partialPivLu().solve(b);
   CHECK(!microkf::overflow_flag());
-  const double tol = 96 * microkf::ScalarTraits<T>::resolution();
+  const double tol = 16 * microkf::ScalarTraits<T>::resolution();
   const double e_llt = (from(x_llt) - exact).cwiseAbs().maxCoeff();
   const double e_ldlt = (from(x_ldlt) - exact).cwiseAbs().maxCoeff();
   const double e_lu = (from(x_lu) - exact).cwiseAbs().maxCoeff();
