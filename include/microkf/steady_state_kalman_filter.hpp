@@ -10,6 +10,7 @@
 
 #include "microkf/detail/chi_square_gate.hpp"
 #include "microkf/detail/ldlt.hpp"
+#include "microkf/detail/linear_update.hpp"
 #include "microkf/detail/scalar_ops.hpp"
 #include "microkf/filter_options.hpp"
 #include "microkf/kalman_filter.hpp"
@@ -138,11 +139,13 @@ public:
     detail::StepOverflowScope<T> scope;
     r.innovation = z;
     r.innovation.noalias() -= H_ * x_;
-    r.nis = factor_.quadratic_form(r.innovation);
-    if (scope.saturated()) {  // y itself (or its NIS) does not fit
+    if (scope.saturated()) {  // y itself does not fit
       r.status = Status::saturated;
       return r;
     }
+    // A large NIS may exceed the format (an outlier of 1e3 sigma on Q16.16): it saturates
+    // without failing the step, as in the KalmanFilter and UKF; the gate then decides.
+    r.nis = detail::without_overflow_flag<T>([&] { return factor_.quadratic_form(r.innovation); });
     if (detail::gate_rejects(r.nis, gate_, gate_enabled_)) {
       r.status = Status::rejected_by_gate;
       return r;
