@@ -99,3 +99,4 @@ option(MICROKF_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (Clang
 if(MICROKF_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+microkf_add_test(test_bad_input_steady_state test_bad_input_steady_state.cpp)
