@@ -100,3 +100,11 @@ if(MICROKF_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 microkf_add_test(test_bad_input_steady_state test_bad_input_steady_state.cpp)
+
+microkf_add_test(test_no_heap test_no_heap.cpp)
+# The filter headers build and run without exceptions and RTTI, as in firmware.
+add_executable(test_no_exceptions test_no_exceptions.cpp)
+target_link_libraries(test_no_exceptions PRIVATE microkf::microkf)
+target_compile_options(test_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
+microkf_target_warnings(test_no_exceptions)
+add_test(NAME test_no_exceptions COMMAND test_no_exceptions)
