@@ -13,11 +13,13 @@
 // z mean 5, S 10, Pxz 10, solve 8, K 4, x 3, P 6; KF: F P F^T + Q 8, H P H^T + R 8, solve 8,
 // Joseph form 16, x 4), each off by at most u = the rounding unit at magnitude 1 (every value of
 // the model is below 1): 2^-53 double, 2^-24 float, half an lsb for fixed point. On fixed point,
-// where the error is absolute, the gain divides it by S (K = Pxz S^-1), amplifying it by
-// 1 / lambda_min(S). An error of an earlier cycle reaches the present through the closed-loop
+// where the error is absolute, the gain divides it by S (K = Pxz S^-1): an absolute error L u in
+// K's inputs becomes L u / lambda_min(S) in K, which reaches x multiplied by |y| and P by
+// 2 |Pxz| (x + K y, P - K S K^T with S K^T = Pxz^T). An error of an earlier cycle reaches the present through the closed-loop
 // matrices A_k = (I - K_k H) F of the filter (the error dynamics of a Kalman filter), taken from
 // a double run and applied componentwise, |A_k| (see tolerance()):
-//     e = L u A per cycle,   A = 1 (floating) or 1 / lambda_min(S) (fixed).
+//     e_x = L u (1 + A max|y|),  e_P = L u (1 + 2 A max|Pxz|),
+//     A = 0 (floating: relative errors are not amplified by a division) or 1 / lambda_min(S).
 #pragma once
 
 #include <microkf/scalar/traits.hpp>
@@ -89,7 +91,7 @@ double tolerance() {
   const Model m = model();
   Eigen::Vector2d x = m.x0;
   Eigen::Matrix2d P = m.P0;
-  double s_min = 1e300;
+  double s_min = 1e300, y_max = 0, pxz_max = 0;
   std::vector<Eigen::Matrix2d> loop;
   for (std::size_t k = 0; k < m.z.size(); ++k) {
     x = m.F * x + m.B * m.u[k];
@@ -97,24 +99,29 @@ double tolerance() {
     const Eigen::Matrix2d S = m.H * P * m.H.transpose() + m.R;
     s_min = std::min(s_min, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues()(0));
     const Eigen::Matrix2d K = P * m.H.transpose() * S.inverse();
-    x += K * (m.z[k] - m.H * x);
+    const Eigen::Vector2d y = m.z[k] - m.H * x;
+    y_max = std::max(y_max, y.cwiseAbs().maxCoeff());
+    pxz_max = std::max(pxz_max, (P * m.H.transpose()).cwiseAbs().maxCoeff());
+    x += K * y;
     P = (Eigen::Matrix2d::Identity() - K * m.H) * P;
     loop.push_back(((Eigen::Matrix2d::Identity() - K * m.H) * m.F).cwiseAbs());
   }
   constexpr double L = 100;
-  double e = 0;
+  double e_x = 0, e_P = 0;
   if constexpr (microkf::is_floating_point_v<T>) {
     using U = typename microkf::ScalarTraits<T>::underlying;
-    e = L * (std::numeric_limits<U>::epsilon() / 2);
+    e_x = e_P = L * (std::numeric_limits<U>::epsilon() / 2);
   } else {
-    e = L * (microkf::ScalarTraits<T>::resolution() / 2) / s_min;
+    const double Lu = L * (microkf::ScalarTraits<T>::resolution() / 2);
+    e_x = Lu * (1 + y_max / s_min);
+    e_P = Lu * (1 + 2 * pxz_max / s_min);
   }
   Eigen::Vector2d ex = Eigen::Vector2d::Zero();
   Eigen::Matrix2d eP = Eigen::Matrix2d::Zero();
   double worst = 0;
   for (const Eigen::Matrix2d& A : loop) {
-    ex = A * ex + Eigen::Vector2d::Constant(e);
-    eP = A * eP * A.transpose() + Eigen::Matrix2d::Constant(e);
+    ex = A * ex + Eigen::Vector2d::Constant(e_x);
+    eP = A * eP * A.transpose() + Eigen::Matrix2d::Constant(e_P);
     worst = std::max({worst, ex.maxCoeff(), eP.maxCoeff()});
   }
   return worst;

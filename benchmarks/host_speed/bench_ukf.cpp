@@ -8,7 +8,7 @@
 // Merwe's Algorithm 6 with Eigen: LLT for the square root, X * Wm for the means,
 // Y diag(Wc) Y^T for the covariances, S.inverse() for the gain.
 //
-// Method: each case replays a fixed 64-step sequence (filter re-initialised every sequence) for
+// Method (thread CPU time, so a loaded machine perturbs it less): each case replays a fixed 64-step sequence (filter re-initialised every sequence) for
 // about 0.5 s per implementation, in 15 alternating rounds (microkf, textbook, microkf, ...);
 // the fastest round of each is reported (the least disturbed by the machine). Results of every step feed a checksum printed at the end, so nothing is optimised
 // away, and both implementations must agree on it to 1e-6 relative.
@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-#include <chrono>
+#include <time.h>  // clock_gettime (POSIX): this benchmark runs on hosts only
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -141,28 +141,35 @@ struct Timing {
   double a_ns, b_ns;
 };
 
+/// CPU time of this thread in seconds: time spent descheduled on a loaded machine does not count
+/// (on an idle machine it equals wall-clock time).
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 /// ns per step of two sequence runners, measured alternately (a, b, a, b, ...) so that a change
 /// of machine load hits both alike; the fastest of `rounds` rounds of each is kept.
 template <class A, class B>
 Timing ns_per_step(A&& run_a, B&& run_b, int steps_per_sequence, double seconds) {
-  using clock = std::chrono::steady_clock;
   constexpr int rounds = 15;
   const double slice = seconds / rounds;
   auto calibrate = [&](auto& run) {
     long reps = 1;
     for (;;) {
-      const auto t0 = clock::now();
+      const double t0 = cpu_seconds();
       for (long r = 0; r < reps; ++r) g_sink = g_sink + run();
-      const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+      const double dt = cpu_seconds() - t0;
       if (dt > slice / 8) return static_cast<long>(reps * slice / dt) + 1;
       reps *= 4;
     }
   };
   const long ra = calibrate(run_a), rb = calibrate(run_b);
   auto time = [&](auto& run, long reps) {
-    const auto t0 = clock::now();
+    const double t0 = cpu_seconds();
     for (long r = 0; r < reps; ++r) g_sink = g_sink + run();
-    const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+    const double dt = cpu_seconds() - t0;
     return dt * 1e9 / (static_cast<double>(reps) * steps_per_sequence);
   };
   Timing t{1e300, 1e300};

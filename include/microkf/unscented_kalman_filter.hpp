@@ -23,8 +23,9 @@
 //    the range-bearing reference case.
 //
 // FilterOptions honoured: symmetrize (default on: P, S and P+ formed on their lower triangle and
-// mirrored; off: every element in FilterPy's association, which reproduces FilterPy bit for bit
-// on double), gate_threshold (chi-square gate on NIS) and compute_log_likelihood.
+// mirrored, and K, NIS from a symmetric L D L^T of S with one division per row; off: every
+// element in FilterPy's association and S^-1 in LAPACK's order, which reproduces FilterPy bit
+// for bit on double), gate_threshold (chi-square gate on NIS) and compute_log_likelihood.
 // covariance_form and sequential_update do not apply: the unscented update has no H, and
 // P - K S K^T is its natural form.
 //
@@ -280,8 +281,15 @@ public:
     T nis = T(0);
     double log_det = 0.0;
     if constexpr (is_floating_point_v<T>) {
-      // FilterPy's way: S^-1 explicitly (numpy.linalg.inv, LAPACK order), after a
-      // positive-definiteness test the inverse alone does not make.
+     if (options_.symmetrize) {
+      // Default: S is exactly symmetric here; a symmetric factorisation with one division
+      // per row gives the PD test, NIS, ln det S and K at once.
+      if (!detail::symmetric_gain(S, y, pxz, options_.compute_log_likelihood, log_det, nis, K))
+        return fail(r, overflow_or(overflow, Status::not_positive_definite));
+     } else {
+      // FilterPy's way (symmetrize off reproduces FilterPy): S^-1 explicitly
+      // (numpy.linalg.inv, LAPACK order), after a positive-definiteness test the inverse
+      // alone does not make.
       Mzz SI;
       if (!detail::positive_definite_ldlt(S, options_.compute_log_likelihood, log_det) ||
           !detail::inverse_lapack_order(S, SI))
@@ -298,6 +306,7 @@ public:
           for (int l = 1; l < Mz; ++l) acc = acc + pxz(j, l) * SI(l, c);
           K(j, c) = acc;
         }
+     }
     } else {
       // Fixed point: S^-1 itself overflows whenever S < 1 (Q1.31 always), while K = Pxz S^-1
       // fits; so solve S K^T = Pxz^T with S = L D L^T (lower triangle read).
@@ -412,9 +421,12 @@ private:
   /// scales U by sqrt(n + lambda), because (n + lambda) P (0.03 P for alpha = 0.1) would throw
   /// away the low bits of every element before the square root sees them.
   bool draw(const State& x, const Covariance& p, SigmaPoints& chi) const noexcept {
+    // Factored in place; only the upper triangle is formed, read and used.
     Covariance u;
     if constexpr (is_fixed_point_v<T>) {
-      if (!detail::cholesky_upper_lapack_order(p, u)) return false;
+      for (int j = 0; j < N; ++j)
+        for (int i = 0; i <= j; ++i) u(i, j) = p(i, j);
+      if (!detail::cholesky_upper_lapack_order<0, N>(u)) return false;
       for (int j = 0; j < N; ++j)
         for (int i = 0; i <= j; ++i) {
           T v = u(i, j) * sqrt_scale_;
@@ -422,10 +434,9 @@ private:
           u(i, j) = v;
         }
     } else {
-      Covariance a;
       for (int j = 0; j < N; ++j)
-        for (int i = 0; i < N; ++i) a(i, j) = scale_ * p(i, j);
-      if (!detail::cholesky_upper_lapack_order(a, u)) return false;
+        for (int i = 0; i <= j; ++i) u(i, j) = scale_ * p(i, j);
+      if (!detail::cholesky_upper_lapack_order<0, N>(u)) return false;
     }
     detail::draw_sigma_points(x, u, chi);
     return true;

@@ -96,13 +96,27 @@ bool inverse_lapack_order(const Eigen::Matrix<T, M, M>& a, Eigen::Matrix<T, M, M
 }
 
 /// Positive-definiteness of the symmetric matrix read from the lower triangle of `s`, by
-/// symmetric elimination without square roots (the pivots d_k of S = L D L^T). S must be
+/// symmetric elimination without square roots (the pivots d_k of S = L D L^T); for M <= 2 on
+/// floating types by the leading minors directly (no division). S must be
 /// positive definite for the NIS and the likelihood to mean anything, and an LU inverse alone
 /// does not check it. On success, `log_det` receives sum ln d_k = ln det S when `want_log_det`
 /// (floating types only).
 template <class T, int M>
 bool positive_definite_ldlt(const Eigen::Matrix<T, M, M>& s, bool want_log_det,
                             double& log_det) noexcept {
+  if constexpr (M <= 2 && is_floating_point_v<T>) {
+    // Sylvester's criterion on the leading minors, division-free: s00 > 0, det > 0.
+    log_det = 0.0;
+    const T d0 = s(0, 0);
+    if (!(d0 > T(0))) return false;
+    T det = d0;
+    if constexpr (M == 2) {
+      det = d0 * s(1, 1) - s(1, 0) * s(1, 0);
+      if (!(det > T(0))) return false;
+    }
+    if (want_log_det) log_det = std::log(to_double(det));
+    return true;
+  }
   Eigen::Matrix<T, M, M> w = s;
   log_det = 0.0;
   for (int k = 0; k < M; ++k) {
@@ -118,6 +132,49 @@ bool positive_definite_ldlt(const Eigen::Matrix<T, M, M>& s, bool want_log_det,
       for (int j = k + 1; j <= i; ++j) w(i, j) = w(i, j) - l * w(j, k);
     }
   }
+  return true;
+}
+
+/// The default (symmetric) path on floating types: S = L D L^T from S's lower triangle, with
+/// the M pivot reciprocals formed once, then NIS = sum_k w_k^2 / d_k (w = L^-1 y) and the gain
+/// from S K^T = Pxz^T by substitution, all by multiplies: M divisions in all (the LAPACK-order
+/// inverse takes up to M + M^2). False if S is not positive definite.
+template <class T, int N, int M>
+bool symmetric_gain(const Eigen::Matrix<T, M, M>& s, const Eigen::Matrix<T, M, 1>& y,
+                    const Eigen::Matrix<T, N, M>& pxz, bool want_log_det, double& log_det,
+                    T& nis, Eigen::Matrix<T, N, M>& gain) noexcept {
+  Eigen::Matrix<T, M, M> l;  // unit lower L (strict lower part used)
+  Eigen::Matrix<T, M, 1> d, r;
+  log_det = 0.0;
+  for (int j = 0; j < M; ++j) {
+    T dj = s(j, j);
+    for (int k = 0; k < j; ++k) dj = dj - l(j, k) * l(j, k) * d(k);
+    if (!(dj > T(0))) return false;  // also false for NaN
+    d(j) = dj;
+    r(j) = T(1) / dj;
+    if (want_log_det) log_det += std::log(to_double(dj));
+    for (int i = j + 1; i < M; ++i) {
+      T sij = s(i, j);
+      for (int k = 0; k < j; ++k) sij = sij - l(i, k) * l(j, k) * d(k);
+      l(i, j) = sij * r(j);
+    }
+  }
+  Eigen::Matrix<T, M, 1> w = y;
+  for (int i = 1; i < M; ++i)
+    for (int k = 0; k < i; ++k) w(i) = w(i) - l(i, k) * w(k);
+  nis = w(0) * w(0) * r(0);
+  for (int k = 1; k < M; ++k) nis = nis + w(k) * w(k) * r(k);
+  // Row n of K solves S k = Pxz(n, :)^T; all N rows side by side.
+  Eigen::Matrix<T, N, M> b = pxz;
+  for (int i = 1; i < M; ++i)
+    for (int k = 0; k < i; ++k)
+      for (int n = 0; n < N; ++n) b(n, i) = b(n, i) - l(i, k) * b(n, k);
+  for (int i = 0; i < M; ++i)
+    for (int n = 0; n < N; ++n) b(n, i) = b(n, i) * r(i);
+  for (int i = M - 2; i >= 0; --i)
+    for (int k = i + 1; k < M; ++k)
+      for (int n = 0; n < N; ++n) b(n, i) = b(n, i) - l(k, i) * b(n, k);
+  gain = b;
   return true;
 }
 

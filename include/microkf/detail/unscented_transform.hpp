@@ -19,16 +19,21 @@ namespace microkf {
 namespace detail {
 
 /// chi_0 = x, chi_{1+k} = x + U(k, :), chi_{1+N+k} = x - U(k, :), where U is the upper
-/// Cholesky factor of (n + lambda) P (U's rows are the columns of the lower factor).
+/// Cholesky factor of (n + lambda) P (U's rows are the columns of the lower factor); only its
+/// upper triangle is read.
 /// FilterPy forms chi_{1+k} as x - (-U[k]), which is the same IEEE operation.
 template <class T, int N>
 void draw_sigma_points(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& u,
                        Eigen::Matrix<T, N, 2 * N + 1>& sigmas) noexcept {
-  // U is upper triangular with exact zeros below the diagonal, where x + 0 == x exactly, so
-  // the whole row is added without a branch.
+  // Only U's upper triangle is read (below it the offset is zero and the point equals x), so
+  // `u` may hold anything below its diagonal, e.g. the rest of an in-place factorisation.
   for (int j = 0; j < N; ++j) sigmas(j, 0) = x(j);
   for (int k = 0; k < N; ++k) {
-    for (int j = 0; j < N; ++j) {
+    for (int j = 0; j < k; ++j) {
+      sigmas(j, 1 + k) = x(j);
+      sigmas(j, 1 + N + k) = x(j);
+    }
+    for (int j = k; j < N; ++j) {
       sigmas(j, 1 + k) = x(j) + u(k, j);
       sigmas(j, 1 + N + k) = x(j) - u(k, j);
     }
