@@ -9,7 +9,8 @@
 // The textbook filter is what one writes from the equations with Eigen: x = F x + B u,
 // P = F P F^T + Q, S = H P H^T + R, K = P H^T S.inverse(), x += K y, P = (I - K H) P (the short
 // form, cheaper than microkf's default Joseph form). microkf runs with its default options
-// (Joseph form, symmetric kernels) and, where R is diagonal, also with sequential updates.
+// (Joseph form, symmetric kernels), where R is diagonal also with sequential updates, and with
+// the short form (the textbook's own covariance form, for a like-for-like comparison).
 //
 // Method: each case replays a fixed 64-step sequence of inputs and measurements (filters
 // re-initialised every sequence) for `seconds` of thread CPU time per implementation and round,
@@ -186,11 +187,15 @@ struct Lcg {
   }
 };
 
+/// microkf variants: default options (Joseph form, symmetric kernels), sequential updates
+/// (diagonal R only), and the short covariance form (the textbook's own form).
+const char* const variant_name[3] = {"default", "sequential", "short"};
+
 template <class T>
 void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Row>& rows) {
   Lcg rng;
   // -- kf_n2_m1_p1 ---------------------------------------------------------------------------
-  {
+  for (int variant = 0; variant < 2; ++variant) {
     using KF = microkf::KalmanFilter<T, 2, 1, 1>;
     const T dt = T(0.1);
     typename KF::Transition F;
@@ -209,7 +214,9 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     const typename KF::State x0(T(0), T(0));
     typename KF::Covariance P0;
     P0 << T(1), T(0), T(0), T(1);
-    KF mk(x0, P0);
+    microkf::FilterOptions o;
+    if (variant == 1) o.covariance_form = microkf::CovarianceForm::short_form;
+    KF mk(x0, P0, o);
     Textbook<T, 2> tb{x0, P0};
     auto run_mk = [&] {
       mk.reset(x0, P0);
@@ -228,11 +235,11 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
         sink = sink + double(tb.x(0));
       }
     };
-    rows.push_back(compare("kf_n2_m1_p1", scalar, "default", run_mk, run_tb,
+    rows.push_back(compare("kf_n2_m1_p1", scalar, variant_name[variant ? 2 : 0], run_mk, run_tb,
                            [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
   }
   // -- kf_n4_m2_p0 ---------------------------------------------------------------------------
-  {
+  for (int variant = 0; variant < 2; ++variant) {
     using KF = microkf::KalmanFilter<T, 4, 2>;
     const T dt = T(0.1);
     typename KF::Transition F = KF::Transition::Identity();
@@ -253,7 +260,9 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     }
     const typename KF::State x0 = KF::State::Zero();
     const typename KF::Covariance P0 = KF::Covariance::Identity() * T(4);
-    KF mk(x0, P0);
+    microkf::FilterOptions o;
+    if (variant == 1) o.covariance_form = microkf::CovarianceForm::short_form;
+    KF mk(x0, P0, o);
     Textbook<T, 4> tb{x0, P0};
     auto run_mk = [&] {
       mk.reset(x0, P0);
@@ -272,11 +281,11 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
         sink = sink + double(tb.x(0));
       }
     };
-    rows.push_back(compare("kf_n4_m2_p0", scalar, "default", run_mk, run_tb,
+    rows.push_back(compare("kf_n4_m2_p0", scalar, variant_name[variant ? 2 : 0], run_mk, run_tb,
                            [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
   }
   // -- ekf_range ------------------------------------------------------------------------------
-  for (int variant = 0; variant < 2; ++variant) {
+  for (int variant = 0; variant < 3; ++variant) {
     using EKF = microkf::ExtendedKalmanFilter<T, 4, 2>;
     const T dt = T(1);
     typename EKF::Transition F = EKF::Transition::Identity();
@@ -301,6 +310,7 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     P0(1, 1) = P0(3, 3) = T(4);
     microkf::FilterOptions o;
     o.sequential_update = variant == 1;
+    if (variant == 2) o.covariance_form = microkf::CovarianceForm::short_form;
     EKF mk(x0, P0, o);
     Textbook<T, 4> tb{x0, P0};
     auto run_mk = [&] {
@@ -321,11 +331,11 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
         sink = sink + double(tb.x(0));
       }
     };
-    rows.push_back(compare("ekf_range", scalar, variant ? "sequential" : "default", run_mk, run_tb,
+    rows.push_back(compare("ekf_range", scalar, variant_name[variant], run_mk, run_tb,
                            [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
   }
   // -- ekf_tilt -------------------------------------------------------------------------------
-  for (int variant = 0; variant < 2; ++variant) {
+  for (int variant = 0; variant < 3; ++variant) {
     using EKF = microkf::ExtendedKalmanFilter<T, 2, 2, 1>;
     const T dt = T(1.0 / 26.0);
     typename EKF::Transition F;
@@ -349,6 +359,7 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     P0 << T(0.01), T(0), T(0), T(0.01);
     microkf::FilterOptions o;
     o.sequential_update = variant == 1;
+    if (variant == 2) o.covariance_form = microkf::CovarianceForm::short_form;
     EKF mk(x0, P0, o);
     Textbook<T, 2> tb{x0, P0};
     auto run_mk = [&] {
@@ -369,7 +380,7 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
         sink = sink + double(tb.x(0));
       }
     };
-    rows.push_back(compare("ekf_tilt", scalar, variant ? "sequential" : "default", run_mk, run_tb,
+    rows.push_back(compare("ekf_tilt", scalar, variant_name[variant], run_mk, run_tb,
                            [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
   }
 }
