@@ -453,13 +453,14 @@ constexpr Ops inverse_lapack_order(count_t m, Arithmetic a) noexcept {
 
 } // namespace kernel
 
-/// Sigma points from (x, P): floating, (n + lambda) P (n^2 mul), its Cholesky factor, x +- U.
+/// Sigma points from (x, P): floating, (n + lambda) P on the upper triangle (t(n) mul), its
+/// Cholesky factor in place, x +- U.
 /// Fixed point factors P and scales the upper triangle of U by the mantissa of
 /// sqrt(n + lambda) and `doublings` doublings (its binary exponent; 0 when sqrt(n + lambda) < 1).
 constexpr Ops ukf_sigma_points(count_t n, Arithmetic a = Arithmetic::floating,
                                count_t doublings = 0) noexcept {
   const Ops scale = a == Arithmetic::fixed ? Ops{kernel::tri(n) * doublings, kernel::tri(n), 0, 0}
-                                           : Ops{0, n * n, 0, 0};
+                                           : Ops{0, kernel::tri(n), 0, 0};
   return scale + kernel::cholesky(n) + kernel::draw_sigma_points(n);
 }
 
@@ -500,12 +501,14 @@ constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic:
     c.statistics = kernel::ldlt_quadratic_form(m, a);
     c.gain += kernel::ldlt_solve(m, n, a);
   } else {
-    // FilterPy's way: LDL^T positive-definiteness test, S^-1 in LAPACK order, (y^T S^-1) y,
-    // K = Pxz S^-1.
-    c.innovation_covariance +=
-        kernel::positive_definite_ldlt(m) + kernel::inverse_lapack_order(m, a);
-    c.statistics = Ops{m * m - 1, m * m + m, 0, 0};
-    c.gain += product(n, m, m);
+    // detail::symmetric_gain (default, symmetric S): S = L D L^T with one reciprocal per pivot
+    // (terms l l d: 2 mul + 1 sub each), w = L^-1 y, NIS = sum w_i w_i r_i, and S K^T = Pxz^T
+    // by forward substitution, scaling and backward substitution on the n rows of K.
+    using kernel::tri_strict;
+    using kernel::tetra;
+    c.innovation_covariance += Ops{tri_strict(m) + tetra(m), 3 * tri_strict(m) + 2 * tetra(m), m, 0};
+    c.statistics = Ops{tri_strict(m) + m - 1, tri_strict(m) + 2 * m, 0, 0};
+    c.gain += Ops{2 * n * tri_strict(m), 2 * n * tri_strict(m) + n * m, 0, 0};
   }
   c.state_correction = product(n, m, 1) + sum(n, 1);
   c.covariance_correction = product(m, m, n) + Ops{kernel::tri(n) * m, kernel::tri(n) * m, 0, 0};
