@@ -208,7 +208,8 @@ TEMPLATE_TEST_CASE("the gate rejects both outliers of edge_kf_outlier and nothin
   auto P0 = microkf_test::to_scalar<T, 2, 2>(c.P0);
   KF kf(x0, P0, gated), reference(x0, P0);  // reference: no gate, no update at k = 25, 40
   const auto F = microkf_test::to_scalar<T, 2, 2>(*c.F), Q = microkf_test::to_scalar<T, 2, 2>(c.Q);
-  const auto H = microkf_test::to_scalar<T, 1, 2>(*c.H), R = microkf_test::to_scalar<T, 1, 1>(c.R);
+  const auto H = microkf_test::to_scalar<T, 1, 2>(*c.H);
+  const auto R = microkf_test::to_scalar<T, 1, 1>(c.R);
   std::vector<int> rejected;
   for (const auto& s : c.steps) {
     REQUIRE(kf.predict(F, Q) == Status::ok);

@@ -78,13 +78,11 @@ UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::M
     r.S.noalias() = H * U;
     r.S += R;
   }
-  if (!all_finite(r.S)) {
-    r.status = Status::invalid_input;
-    return r;
-  }
   Ldlt<T, Mz> f;
   if (f.compute(r.S) != Status::ok) {
-    r.status = Status::not_positive_definite;
+    // A NaN or infinity in S (from H or R) also fails a pivot; tell it apart only here, off
+    // the hot path.
+    r.status = all_finite(r.S) ? Status::not_positive_definite : Status::invalid_input;
     return r;
   }
   r.nis = without_overflow_flag<T>([&] { return f.quadratic_form(y); });
