@@ -51,7 +51,7 @@ for h in $harnesses; do
     status=1
     echo "$h: ${execs:-?} executions in ${elapsed} s, FINDING (exit $rc); log $log"
     grep -E "fuzz check failed|runtime error|ERROR: |SUMMARY" "$log" | head -n 5
-    ls "$build/fuzz-artifacts/" | grep "^$h-" | head -n 3
+    ls -t "$build/fuzz-artifacts/" | grep "^$h-" | head -n 1
   fi
 done
 echo "fuzzing: $total executions in all, $( [ $status -eq 0 ] && echo "no findings" || echo "findings above")"
