@@ -21,9 +21,10 @@ source_dir=$(cd "$(dirname "$0")/../.." && pwd)
 harnesses="fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid"
 
 # No build type: Eigen's own assertions stay on; the harness flags set -O1 -g.
+mkdir -p "$build"
 cmake -S "$source_dir" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE= \
   -DMICROKF_BUILD_FUZZERS=ON -DMICROKF_BUILD_EXAMPLES=OFF -DMICROKF_BUILD_BENCHMARKS=OFF \
-  -DMICROKF_WARNINGS_AS_ERRORS=ON > "$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
+  -DMICROKF_WARNINGS_AS_ERRORS=ON > "$build/fuzz-configure.log" 2>&1 || { cat "$build/fuzz-configure.log"; exit 1; }
 # shellcheck disable=SC2086
 cmake --build "$build" --target $harnesses -j2 || exit 1
 
