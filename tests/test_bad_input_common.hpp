@@ -492,14 +492,18 @@ void non_symmetric_p0() {
 
 /// A step must never return ok with a negative variance on P's diagonal: an indefinite P0,
 /// Q or R has to be reported (not_positive_definite, or invalid_input: an argument outside its
-/// domain), with nothing changed.
+/// domain; saturated on fixed point when the indefinite products overflow), with nothing changed.
 template <class A>
 void require_rejected_or_sane(A& a, const Snapshot<A>& before, Status s) {
   CAPTURE(name(s));
   if (s == Status::ok) {
     require_sane(a);
   } else {
-    CHECK((s == Status::not_positive_definite || s == Status::invalid_input));
+    // On fixed point the products of an indefinite matrix can leave the format's range before
+    // the covariance is formed: the step then reports saturated, which is as final a rejection.
+    const bool fixed_saturated =
+        microkf::ScalarTraits<typename A::Scalar>::is_fixed_point && s == Status::saturated;
+    CHECK((s == Status::not_positive_definite || s == Status::invalid_input || fixed_saturated));
     CHECK(before.unchanged(a));
   }
 }

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "microkf/detail/chi_square_gate.hpp"
+#include "microkf/detail/covariance_checks.hpp"
 #include "microkf/detail/covariance_kernels.hpp"
 #include "microkf/detail/linear_update.hpp"
 #include "microkf/detail/scalar_ops.hpp"
@@ -53,15 +54,16 @@ public:
                const FilterOptions& options = FilterOptions{}) noexcept
       : x_(x0), P_(P0) {
     set_options(options);
+    store_external_P(P0);
   }
 
   const State& x() const noexcept { return x_; }
   const Covariance& P() const noexcept { return P_; }
   void set_x(const State& x) noexcept { x_ = x; }
-  void set_P(const Covariance& P) noexcept { P_ = P; }
+  void set_P(const Covariance& P) noexcept { store_external_P(P); }
   void reset(const State& x0, const Covariance& P0) noexcept {
     x_ = x0;
-    P_ = P0;
+    store_external_P(P0);
   }
 
   const FilterOptions& options() const noexcept { return options_; }
@@ -136,6 +138,8 @@ protected:
     detail::LinearUpdateOutput<T, N, Mz> out;
     UpdateResult<T, Mz> r =
         detail::linear_update<T, N, Mz>(x_, P_, H, R, y, options_, gate_, out, K);
+    if (r.status == Status::ok && detail::has_negative_variance(out.P))
+      r.status = Status::not_positive_definite;
     if (r.status == Status::ok) {
       x_ = out.x;
       P_ = out.P;
@@ -149,9 +153,16 @@ protected:
     detail::propagate_covariance<T, N>(F, P_, Q, options_.symmetrize, P);
     if (scope.saturated()) return Status::saturated;
     if (!detail::all_finite(x, P)) return Status::invalid_input;
+    if (detail::has_negative_variance(P)) return Status::not_positive_definite;
     x_ = x;
     P_ = P;
     return Status::ok;
+  }
+
+  /// With symmetrisation on, only P's lower triangle is ever read: store it mirrored.
+  void store_external_P(const Covariance& P) noexcept {
+    P_ = P;
+    if (options_.symmetrize) detail::mirror_lower_triangle(P_);
   }
 
   State x_;

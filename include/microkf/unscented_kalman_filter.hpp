@@ -46,6 +46,7 @@
 #pragma once
 
 #include "microkf/detail/chi_square_gate.hpp"
+#include "microkf/detail/covariance_checks.hpp"
 #include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/unscented_inverse.hpp"
 #include "microkf/detail/unscented_square_root.hpp"
@@ -116,13 +117,19 @@ public:
     set_options(options);
     set_sigma_points(points);
     propagated_.setZero();
+    set_P(P0);
   }
 
   // ---- state -------------------------------------------------------------------------------
   const State& x() const noexcept { return x_; }
   const Covariance& P() const noexcept { return P_; }
   void set_x(const State& x) noexcept { x_ = x; propagated_valid_ = false; }
-  void set_P(const Covariance& P0) noexcept { P_ = P0; propagated_valid_ = false; }
+  /// With symmetrisation on, only P's lower triangle is read: it is stored mirrored.
+  void set_P(const Covariance& P0) noexcept {
+    P_ = P0;
+    if (options_.symmetrize) detail::mirror_lower_triangle(P_);
+    propagated_valid_ = false;
+  }
   void reset(const State& x0, const Covariance& P0) noexcept { set_x(x0); set_P(P0); }
 
   // ---- configuration -----------------------------------------------------------------------
@@ -199,6 +206,7 @@ public:
     detail::weighted_covariance(dx, wc_, q, options_.symmetrize, p_new);
     if (overflow.saturated()) return Status::saturated;
     if (!all_finite(x_new) || !all_finite(p_new)) return Status::invalid_input;
+    if (detail::has_negative_variance(p_new)) return Status::not_positive_definite;
 
     x_ = x_new;
     P_ = p_new;
@@ -359,6 +367,7 @@ public:
       }
     if (overflow.saturated()) return fail(r, Status::saturated);
     if (!all_finite(x_new) || !all_finite(p_new)) return fail(r, Status::invalid_input);
+    if (detail::has_negative_variance(p_new)) return fail(r, Status::not_positive_definite);
 
     x_ = x_new;
     P_ = p_new;
@@ -498,6 +507,7 @@ private:
       }
     if (overflow.saturated()) return Status::saturated;
     if (!all_finite(x_new) || !all_finite(p_new)) return Status::invalid_input;
+    if (detail::has_negative_variance(p_new)) return Status::not_positive_definite;
 
     x_ = x_new;
     P_ = p_new;
