@@ -130,13 +130,18 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   T nis = T(0);
   for (Eigen::Index row = 0; row < Mz; ++row) {
     Eigen::Matrix<T, N, 1> u;
-    for (Eigen::Index i = 0; i < N; ++i) {
-      T s = T(0);
-      for (Eigen::Index k = 0; k < N; ++k) s = s + out.P.coeff(i, k) * H.coeff(row, k);
-      u.coeffRef(i) = s;
-    }
     T s = R.coeff(row, row);
-    for (Eigen::Index k = 0; k < N; ++k) s = s + H.coeff(row, k) * u.coeff(k);
+    if constexpr (vectorised_products_v<T>) {
+      u.noalias() = out.P * H.row(row).transpose();
+      s += H.row(row).dot(u);
+    } else {
+      for (Eigen::Index i = 0; i < N; ++i) {
+        T acc = T(0);
+        for (Eigen::Index k = 0; k < N; ++k) acc = acc + out.P.coeff(i, k) * H.coeff(row, k);
+        u.coeffRef(i) = acc;
+      }
+      for (Eigen::Index k = 0; k < N; ++k) s = s + H.coeff(row, k) * u.coeff(k);
+    }
     if (!is_finite(s)) {
       r.status = Status::invalid_input;
       r.S.setZero();
@@ -149,13 +154,18 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
     }
     pivots.coeffRef(row) = s;
     C.coeffRef(row, row) = s;
-    for (Eigen::Index j = row + 1; j < Mz; ++j) {
-      T c = T(0);
-      for (Eigen::Index k = 0; k < N; ++k) c = c + H.coeff(j, k) * u.coeff(k);
-      C.coeffRef(j, row) = c;
-    }
     T yr = y.coeff(row);
-    for (Eigen::Index k = 0; k < N; ++k) yr = yr - H.coeff(row, k) * dx.coeff(k);
+    if constexpr (vectorised_products_v<T>) {
+      for (Eigen::Index j = row + 1; j < Mz; ++j) C.coeffRef(j, row) = H.row(j).dot(u);
+      if (row > 0) yr -= H.row(row).dot(dx);
+    } else {
+      for (Eigen::Index j = row + 1; j < Mz; ++j) {
+        T c = T(0);
+        for (Eigen::Index k = 0; k < N; ++k) c = c + H.coeff(j, k) * u.coeff(k);
+        C.coeffRef(j, row) = c;
+      }
+      for (Eigen::Index k = 0; k < N; ++k) yr = yr - H.coeff(row, k) * dx.coeff(k);
+    }
     const PivotDivider<T> div(s);
     Eigen::Matrix<T, N, 1> k;
     for (Eigen::Index i = 0; i < N; ++i) k.coeffRef(i) = div(u.coeff(i));
