@@ -51,8 +51,10 @@ microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)
 # instantiations build in parallel. Counting needs no optimisation, and -O0 builds these
 # instantiation-heavy units about three times faster; the operations executed, and so the
 # counts, do not depend on it.
+microkf_add_test(test_complexity_kf test_complexity_kf_1.cpp test_complexity_kf_2.cpp
+  test_complexity_kf_3.cpp)
 microkf_add_test(test_complexity_ukf test_complexity_ukf_1.cpp test_complexity_ukf_2.cpp)
-foreach(t test_complexity_ukf)
+foreach(t test_complexity_kf test_complexity_ukf)
   target_compile_options(${t} PRIVATE -O0)
 endforeach()
 
