@@ -54,9 +54,19 @@ microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)
 microkf_add_test(test_complexity_kf test_complexity_kf_1.cpp test_complexity_kf_2.cpp
   test_complexity_kf_3.cpp)
 microkf_add_test(test_complexity_ukf test_complexity_ukf_1.cpp test_complexity_ukf_2.cpp)
-foreach(t test_complexity_kf test_complexity_ukf)
+microkf_add_test(test_complexity_steady_state test_complexity_steady_state_1.cpp
+  test_complexity_steady_state_2.cpp)
+foreach(t test_complexity_kf test_complexity_ukf test_complexity_steady_state)
   target_compile_options(${t} PRIVATE -O0)
 endforeach()
+# The KF's IEEE-type kernels counted by switching them on for Counted<double> (own executable:
+# the switch must hold in every translation unit that instantiates the filter). Off by default:
+# it adds the full-product instantiations of every sweep point to the build (minutes of CPU).
+option(MICROKF_COMPLEXITY_IEEE_TEST "Build the IEEE-kernel operation-count test" OFF)
+if(MICROKF_COMPLEXITY_IEEE_TEST)
+  microkf_add_test(test_complexity_ieee test_complexity_ieee.cpp)
+  target_compile_options(test_complexity_ieee PRIVATE -O0)
+endif()
 
 # Reliability (docs/reliability.md): the bad-input matrix on every filter and scalar.
 microkf_add_test(test_bad_input_kf test_bad_input_kf.cpp)
