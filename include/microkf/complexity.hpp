@@ -360,6 +360,13 @@ constexpr UpdateCost sequential_update(count_t n, count_t m, bool joseph, Arithm
   c.state_correction = Ops{m * n, m * n, 0, 0} + sum(n, 1);      // dx += k y', then x + dx
   c.covariance_correction = m * kernel::update_covariance_row(n, joseph, a);
   c.checks = kernel::finiteness(n + n * n, a, 2);  // all_finite(x+, P+) in linear_update
+  if (a == Arithmetic::ieee) {
+    // Row products as Eigen expressions: u = P h^T (a product), C_jr = h_j . u and
+    // y'_r -= h_r . dx as dot products (n-1 additions each), the latter skipped for row 0.
+    c.innovation = Ops{(m - 1) * n, (m - 1) * n, 0, 0};
+    c.gain = m * eigen_product(n, n, 1) + m * kernel::divide_by_pivot(n, a);
+    c.innovation_covariance += Ops{-tri_strict(m), 0, 0, 0};
+  }
   return c;
 }
 
