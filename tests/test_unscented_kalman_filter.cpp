@@ -232,7 +232,17 @@ TEST_CASE("1.4.5 convention: a second update reuses the propagated points", "[uk
   const Eigen::Vector2d z = microkf_test::to_scalar<double, 2, 1>(*st.z);
   Filter::UpdateTrace<2> u1, u2;
   REQUIRE(f.update(s.sensor, z, &u1).ok());
-  REQUIRE(f.update(s.sensor, z, &u2).ok());
+  // The stale points count the same measurement twice: P - K S K^T may then lose a variance,
+  // which the filter must report (not_positive_definite) without touching the state.
+  const State x_before = f.x();
+  const Filter::Covariance P_before = f.P();
+  const Status second = f.update(s.sensor, z, &u2).status;
+  INFO("second update: " << microkf::to_string(second));
+  CHECK((second == Status::ok || second == Status::not_positive_definite));
+  if (second != Status::ok) {
+    CHECK(bit_differences(f.x(), x_before) == 0);
+    CHECK(bit_differences(f.P(), P_before) == 0);
+  }
   CHECK(bit_differences(u2.sigma_points, pt.propagated) == 0);
 
   // The master convention draws from the current (x, P) at each update instead.
