@@ -51,14 +51,20 @@ microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)
 # instantiations build in parallel. Counting needs no optimisation, and -O0 builds these
 # instantiation-heavy units about three times faster; the operations executed, and so the
 # counts, do not depend on it.
-microkf_add_test(test_complexity_kf test_complexity_kf_1.cpp test_complexity_kf_2.cpp
-  test_complexity_kf_3.cpp)
-microkf_add_test(test_complexity_ukf test_complexity_ukf_1.cpp test_complexity_ukf_2.cpp)
-microkf_add_test(test_complexity_steady_state test_complexity_steady_state_1.cpp
-  test_complexity_steady_state_2.cpp)
-foreach(t test_complexity_kf test_complexity_ukf test_complexity_steady_state)
-  target_compile_options(${t} PRIVATE -O0)
-endforeach()
+# The sweep is the slowest part of the build (Eigen instantiations for every point); it is on
+# by default, and a second compiler's CI build may skip it (the clang preset does: the same
+# counts are compiler-independent and the GCC build runs them).
+option(MICROKF_BUILD_COMPLEXITY_SWEEP "Build the operation-count sweep tests" ON)
+if(MICROKF_BUILD_COMPLEXITY_SWEEP)
+  microkf_add_test(test_complexity_kf test_complexity_kf_1.cpp test_complexity_kf_2.cpp
+    test_complexity_kf_3.cpp)
+  microkf_add_test(test_complexity_ukf test_complexity_ukf_1.cpp test_complexity_ukf_2.cpp)
+  microkf_add_test(test_complexity_steady_state test_complexity_steady_state_1.cpp
+    test_complexity_steady_state_2.cpp)
+  foreach(t test_complexity_kf test_complexity_ukf test_complexity_steady_state)
+    target_compile_options(${t} PRIVATE -O0)
+  endforeach()
+endif()
 # The KF's IEEE-type kernels counted by switching them on for Counted<double> (own executable:
 # the switch must hold in every translation unit that instantiates the filter). Off by default:
 # it adds the full-product instantiations of every sweep point to the build (minutes of CPU).
