@@ -162,7 +162,7 @@ protected:
   /// With symmetrisation on, only P's lower triangle is ever read: store it mirrored.
   void store_external_P(const Covariance& P) noexcept {
     P_ = P;
-    if (options_.symmetrize) detail::mirror_lower_triangle(P_);
+    if (options_.symmetrize) detail::mirror_lower(P_);
   }
 
   State x_;

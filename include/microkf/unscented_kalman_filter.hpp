@@ -47,6 +47,7 @@
 
 #include "microkf/detail/chi_square_gate.hpp"
 #include "microkf/detail/covariance_checks.hpp"
+#include "microkf/detail/scalar_ops.hpp"
 #include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/unscented_inverse.hpp"
 #include "microkf/detail/unscented_square_root.hpp"
@@ -127,7 +128,7 @@ public:
   /// With symmetrisation on, only P's lower triangle is read: it is stored mirrored.
   void set_P(const Covariance& P0) noexcept {
     P_ = P0;
-    if (options_.symmetrize) detail::mirror_lower_triangle(P_);
+    if (options_.symmetrize) detail::mirror_lower(P_);
     propagated_valid_ = false;
   }
   void reset(const State& x0, const Covariance& P0) noexcept { set_x(x0); set_P(P0); }

@@ -21,14 +21,5 @@ bool has_negative_variance(const Eigen::MatrixBase<Derived>& P) noexcept {
   return false;
 }
 
-/// The lower triangle mirrored into the upper one: with FilterOptions::symmetrize the filters
-/// read only P's lower triangle, so a P handed in from outside is stored that way.
-template <class Derived>
-void mirror_lower_triangle(Eigen::MatrixBase<Derived>& P) noexcept {
-  for (Eigen::Index j = 0; j < P.cols(); ++j) {
-    for (Eigen::Index i = j + 1; i < P.rows(); ++i) P.coeffRef(j, i) = P.coeff(i, j);
-  }
-}
-
 } // namespace detail
 } // namespace microkf
