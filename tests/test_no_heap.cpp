@@ -131,10 +131,22 @@ struct Tilt {  // theta, bias; gyro input; accelerometer [g sin, g cos] (q1_31: 
 
 } // namespace
 
+namespace {
+// The compiler may remove an allocation whose pointer is never observed (new/delete and
+// malloc/free pairs are both elidable since C++14), so the probes publish it through a volatile.
+void* volatile observed_allocation = nullptr;
+} // namespace
+
 TEST_CASE("the allocation counter sees allocations") {
   // The instrument itself: without this the test below could not fail.
-  CHECK(allocations_in([] { delete new int(1); }) == 1);
-  CHECK(allocations_in([] { std::free(std::malloc(8)); }) == 1);
+  CHECK(allocations_in([] {
+          observed_allocation = new int(1);
+          delete static_cast<int*>(observed_allocation);
+        }) == 1);
+  CHECK(allocations_in([] {
+          observed_allocation = std::malloc(8);
+          std::free(observed_allocation);
+        }) == 1);
 }
 
 TEMPLATE_TEST_CASE("no heap allocation in predict and update of any filter", "[no_heap]", double,
