@@ -7,7 +7,7 @@ endif()
 
 set(MICROKF_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
   -fno-omit-frame-pointer -g -O1)
-foreach(harness fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid)
+foreach(harness fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid fuzz_steady_state)
   add_executable(${harness} ${harness}.cpp)
   target_link_libraries(${harness} PRIVATE microkf::microkf)
   target_compile_options(${harness} PRIVATE ${MICROKF_FUZZ_FLAGS})

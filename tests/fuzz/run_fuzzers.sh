@@ -18,7 +18,7 @@ fi
 build=$1
 seconds=${2:-60}
 source_dir=$(cd "$(dirname "$0")/../.." && pwd)
-harnesses="fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid"
+harnesses="fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid fuzz_steady_state"
 
 # No build type: Eigen's own assertions stay on; the harness flags set -O1 -g.
 mkdir -p "$build"
