@@ -14,6 +14,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 using tilt::FilterKind;
@@ -174,13 +175,137 @@ TEMPLATE_TEST_CASE("every scalar runs the whole recording at 26 Hz without satur
     CHECK(t.failed == 0);
     // Distance to double over the first 100 s (rest and planar rotations; in the 3D motion
     // after it the 2D model does not hold and any difference grows). float: round-off only.
-    // q16_16: the stored angle resolves 1.4e-5 deg but P_theta ~ 4,000 LSB at rest (0.02%
-    // gain error), measured 0.013 deg. q1_31: the bias variance at rest is a few LSB and
-    // stalls (docs/tilt.md), measured 0.045 deg (KF, EKF: c = 2^11) and 0.12 deg (hybrid:
-    // c = 2^8); the bounds are about twice the largest.
-    const double bound = std::is_same<TestType, float>::value ? 1e-3
-                         : std::is_same<TestType, microkf::q16_16>::value ? 0.03 : 0.3;
+    // With the bias unit schedule (tilt_runner.hpp) every entry of P is resolved: measured
+    // q16_16 0.0001 (KF), 0.0000 (EKF), 0.0004 deg (hybrid), q1_31 below 1e-4 deg. Without it
+    // the bias variance at rest stalls at a few dozen (q16_16) or a few (q1_31) LSB: 0.012 and
+    // 0.045-0.12 deg. float's bound applies to all three (2.5 times q16_16's largest).
+    const double bound = 1e-3;
     const std::size_t first_100_s = static_cast<std::size_t>(100.0 / rate.dt_nominal);
     CHECK(rms_difference(t.theta_deg, d.theta_deg, first_100_s) < bound);
   }
+}
+
+// ---- q1_31 bias unit schedule (tilt_runner.hpp, "Bias unit schedule") ---------------------
+
+namespace {
+using SmallBias = std::integral_constant<int, 0>;
+using LargeBias = std::integral_constant<int, 1>;
+template <FilterKind K>
+using Kind = std::integral_constant<FilterKind, K>;
+using KindKf = Kind<FilterKind::kf>;
+using KindEkf = Kind<FilterKind::ekf>;
+using KindUkf = Kind<FilterKind::ukf>;
+using KindHybrid = Kind<FilterKind::hybrid>;
+} // namespace
+
+TEST_CASE("q1_31 bias unit: a change of unit keeps the estimate (refining exactly)") {
+  const tilt::Recording& rec = shipped();
+  const tilt::TiltParams p = tilt::params_from_rest_noise(tilt::measure_rest_noise(rec, 0.0, 4.0));
+  const auto in = inputs_of(rec, p, 11000);  // the start rest (0-38.5 s): the bias has converged
+  tilt::TiltRunner<FilterKind::kf, microkf::q1_31> runner(p, 0.0035);
+  for (const auto& s : in) REQUIRE(runner.step(s) == microkf::Status::ok);
+  const int k = runner.bias_unit_shift();
+  REQUIRE(k > 0);  // refined at rest
+  const double angle = runner.angle(), angle_sigma = runner.angle_sigma();
+  const double bias = runner.bias(), bias_sigma = runner.bias_sigma();
+  const double fine_unit = runner.units().bias;
+
+  // Coarsening to the start-up unit rounds b' and P's bias entries once (to 2^-31 there).
+  runner.set_bias_unit_shift(0);
+  CHECK(runner.bias_unit_shift() == 0);
+  CHECK(runner.units().bias == fine_unit * static_cast<double>(1 << k));
+  CHECK(runner.angle() == angle);  // the angle and P_theta are not touched
+  CHECK(runner.angle_sigma() == angle_sigma);
+  CHECK(std::fabs(runner.bias() - bias) <= 0.5 * std::ldexp(runner.units().bias, -31));
+  const double fine_pb = std::pow(bias_sigma / fine_unit, 2) * runner.units().cov_scale;
+  const double coarse_pb = microkf::to_double(runner.filter().P()(1, 1));
+  CHECK(std::fabs(coarse_pb - std::ldexp(fine_pb, -2 * k)) <= 0.5 * std::ldexp(1.0, -31) + 1e-24);
+  // Why the schedule exists: in the start-up unit the converged P_b is a few LSB (measured 12
+  // at the KF's c = 2^11; 1.5 at the hybrid's 2^8), in the refined one 4^k times more.
+  CHECK(coarse_pb < std::ldexp(16.0, -31));
+  CHECK(fine_pb > std::ldexp(1.0, 2 * k - 31));
+
+  // Refining is exact: doublings of the stored words, the unit halved.
+  const double coarse_bias = runner.bias(), coarse_sigma = runner.bias_sigma();
+  const auto coarse_P = runner.filter().P();
+  runner.set_bias_unit_shift(k);
+  CHECK(runner.bias_unit_shift() == k);
+  CHECK(runner.bias() == coarse_bias);
+  CHECK(runner.bias_sigma() == Approx(coarse_sigma).epsilon(1e-15));
+  const auto fine_P = runner.filter().P();
+  CHECK(fine_P(0, 0) == coarse_P(0, 0));
+  CHECK(microkf::to_double(fine_P(0, 1)) == std::ldexp(microkf::to_double(coarse_P(0, 1)), k));
+  CHECK(microkf::to_double(fine_P(1, 0)) == std::ldexp(microkf::to_double(coarse_P(1, 0)), k));
+  CHECK(microkf::to_double(fine_P(1, 1)) == std::ldexp(microkf::to_double(coarse_P(1, 1)), 2 * k));
+
+  // Out-of-range requests are clamped; IEEE types never change unit.
+  runner.set_bias_unit_shift(99);
+  CHECK(runner.bias_unit_shift() == runner.units().bias_shift_max);
+  tilt::TiltRunner<FilterKind::kf, double> ieee(p, 0.0035);
+  for (const auto& s : in) REQUIRE(ieee.step(s) == microkf::Status::ok);
+  CHECK(ieee.bias_unit_shift() == 0);
+}
+
+TEMPLATE_TEST_CASE("q1_31 bias unit follows the bias gain and value bounds (synthetic)", "",
+                   SmallBias, LargeBias) {
+  // Still at -30 deg; a 0.5 or a 4 deg/s gyro bias. The finest unit, 2880 / 2^8 = 11.25 deg/s,
+  // holds 0.5 deg/s at b' = 0.044 but 4 deg/s only at 0.36 > 1/4 (condition (ii)): there the
+  // schedule must stop one level coarser.
+  const double bias_deg = TestType::value == 0 ? 0.5 : 4.0;
+  tilt::TiltParams p;
+  p.gravity = 9.81;
+  p.gyro_noise_density = 0.0017 * std::sqrt(0.0035);
+  p.accel_noise = 0.046;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gn(0.0, 0.0017), an(0.0, 0.046);
+  const double theta = -30.0 / kDeg, bias = bias_deg / kDeg;
+  tilt::TiltRunner<FilterKind::hybrid, microkf::q1_31> runner(p, 0.0035);
+  tilt::TiltRunner<FilterKind::hybrid, double> reference(p, 0.0035);
+  int max_shift = 0;
+  double worst = 0, sum2 = 0;
+  int n = 0;
+  for (int i = 0; i < 285 * 20; ++i) {
+    const tilt::ImuSample<double> s{bias + gn(rng), 0, 0, 0, 9.81 * std::sin(theta) + an(rng),
+                                    9.81 * std::cos(theta) + an(rng)};
+    REQUIRE(runner.step(s, 0.0035) == microkf::Status::ok);
+    REQUIRE(reference.step(s, 0.0035) == microkf::Status::ok);
+    max_shift = std::max(max_shift, runner.bias_unit_shift());
+    // (ii) with its margin: the stored bias never exceeds 3/8 after a step's schedule.
+    CHECK(std::fabs(microkf::to_double(runner.filter().x()(1))) < 0.5);
+    if (i > 285 * 2) {
+      const double e = (runner.angle() - reference.angle()) * kDeg;
+      worst = std::max(worst, std::fabs(e));
+      sum2 += e * e;
+      ++n;
+    }
+  }
+  CHECK(max_shift == (TestType::value == 0 ? 8 : 7));
+  CHECK(runner.bias() * kDeg == Approx(bias_deg).margin(0.02));
+  // Against double after start-up. What remains is the resolution of P_theta and P_tb at the
+  // hybrid's c = 2^8 (P'_t ~ 1,000 LSB at rest, its per-step changes a few LSB): measured max
+  // 0.0046 deg, RMS 0.0013 deg (both bias sizes); the bounds are about twice that.
+  CHECK(worst < 0.01);
+  CHECK(std::sqrt(sum2 / n) < 0.003);
+}
+
+TEMPLATE_TEST_CASE("q16_16 and q1_31 follow double on the recording at 285.7 Hz (first 100 s)", "",
+                   KindKf, KindEkf, KindUkf, KindHybrid) {
+  const tilt::Recording& rec = shipped();
+  const tilt::TiltParams p = tilt::params_from_rest_noise(tilt::measure_rest_noise(rec, 0.0, 4.0));
+  const auto in = inputs_of(rec, p, static_cast<std::size_t>(100.0 / 0.0035));
+  tilt::RateConfig rate;
+  rate.dt_nominal = 0.0035;
+  const auto d = tilt::run_filter<TestType::value, double>(in, p, rate);
+  const auto q16 = tilt::run_filter<TestType::value, microkf::q16_16>(in, p, rate);
+  const auto q31 = tilt::run_filter<TestType::value, microkf::q1_31>(in, p, rate);
+  CHECK(q16.saturated + q16.failed + q31.saturated + q31.failed == 0);
+  const double diff16 = rms_difference(q16.theta_deg, d.theta_deg);
+  const double diff31 = rms_difference(q31.theta_deg, d.theta_deg);
+  CAPTURE(diff16, diff31);
+  // Measured with the bias unit schedule (every step of the 100 s): q16_16 0.0015 deg (KF, EKF,
+  // hybrid), 0.007 (UKF); q1_31 0.0001 (KF, EKF), 0.0007 (UKF), 0.0019 (hybrid). Without it
+  // (the demo's mask): q16_16 0.022-0.067, q1_31 0.038-0.12 deg (the stalled bias variance). The bound is the issue's 0.02 deg goal
+  // for the RMSE difference, here on the stricter RMS difference.
+  CHECK(diff16 < 0.02);
+  CHECK(diff31 < 0.02);
 }

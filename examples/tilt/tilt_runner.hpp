@@ -21,6 +21,29 @@
 // freeze P; it is accumulated in `Real` and added once it is large enough, with the rounding
 // remainder carried over. Variances add, so P follows the same path in expectation.
 //
+// Bias unit schedule (Units::bias_shift_max > 0: q16_16 and q1_31). Start-up needs a coarse
+// bias unit: on q1_31 the stored bias gain K'_b = P'_tb / (P'_t + R') must stay below 1 while
+// P_b is still the turn-on (3 deg/s)^2 (it reaches sqrt(P'_b / R') / 2 = 0.7 there), and on
+// q16_16 that P_b must fit. At rest P_b is ~2^18 times smaller and in the start-up unit only a
+// few LSB (q1_31) or a few dozen (q16_16): the covariance has no resolution left, P_b stalls
+// above the double filter's and the angle keeps following more accelerometer noise. So between
+// predict and update the runner picks the finest unit b_unit / 2^k (0 <= k <= bias_shift_max)
+// in which, for the predicted P and this step's R' (i.e. for the gain this very update uses),
+//   (i)   |K'_b| = |P'_tb| / (P'_t + R') <= bias_gain_max (q1_31: 1/2, so the divide and the
+//         update stay in range),
+//   (ii)  |b'| <= bias_value_max (q1_31: 3/8, room for the gain times the innovation),
+//   (iii) P'_b <= bias_var_max (q1_31: 1/16, so sigma points b' +- sqrt(3 P'_b) fit), and
+//   (iv)  |F'(0,1)| = dt b_unit 2^-k / A >= bias_coefficient_min: F'(0,1) is rounded to the
+//         format, a relative error of the bias coefficient (the filter then estimates b' off by
+//         that fraction; the angle does not see it at a constant rate),
+// and it refines only while the next level meets them with a factor 2 (4 for P'_b) to spare,
+// so that it does not switch back and forth (k = 0, the start-up unit, is always allowed).
+// A change of k is an exact change of units, the diagonal similarity D = diag(1, 2^-d) of
+// docs/fixed_point.md: b' and P'_tb scale by 2^d, P'_b by 4^d, F'(0,1) and the bias process
+// noise with them; the filter's equations, gain and estimate are the same. Refining doubles
+// (exact); coarsening halves (rounded once). (Setting x and P between predict and update is
+// harmless for the UKF kinds: by default they redraw their sigma points before the update.)
+//
 // Header-only, no heap, no exceptions, no iostream; compiles for the Cortex-M0+ (Real = float).
 #pragma once
 
@@ -105,17 +128,15 @@ class TiltRunner {
         gravity_(params.gravity, units_) {
     // Unit conversions, formed once in double (stored = SI / unit; covariances times c).
     const double A = units_.angle, c = units_.cov_scale, G = units_.accel, g = params.gravity;
-    const double kb = params.bias_random_walk / units_.bias;
+    bias_unit_ = units_.bias;
     k_angle_ = Real(1.0 / A);
     k_angle_var_ = Real(c / (A * A));
-    k_bias_var_rate_ = Real(c * kb * kb);
     k_input_ = Real(units_.dt_nominal / A);
     k_accel_ = Real(g / G);
     k_accel_var_ = Real(c * g * g / (G * G));
     const double cap = params.max_angle_state_sigma / A;
     angle_var_cap_ = T(c * cap * cap);
-    const double floor = params.min_bias_sigma / units_.bias;
-    bias_var_floor_ = T(c * floor * floor);
+    set_bias_shift(0);
   }
 
   /// One sample: equations (1)-(3) of tilt_input.hpp, then step(StepInput).
@@ -159,6 +180,7 @@ class TiltRunner {
 
     // ---- update with the accelerometer ---------------------------------------------------
     const Real r_angle = angle_variance(in, params_);
+    schedule_bias_unit(r_angle, in.dt);
     microkf::Status updated;
     if constexpr (K == FilterKind::kf) {
       // (a) z = theta: the accelerometer angle, brought within half a turn of the prediction
@@ -208,7 +230,18 @@ class TiltRunner {
   Real bias_sigma() const { return sigma(1, units_.bias); }
 
   const Filter& filter() const { return filter_; }
+  /// The units in use; units().bias is the current bias unit (bias_unit_shift() below).
   const Units& units() const { return units_; }
+  /// k of the bias unit schedule: the stored bias is in units of (start-up bias unit) / 2^k.
+  int bias_unit_shift() const { return bias_shift_; }
+  /// Re-expresses x and P in the bias unit (start-up unit) / 2^k, k clamped to
+  /// [0, Units::bias_shift_max]; the schedule does this itself between predict and update.
+  /// Refining is exact (doublings); coarsening rounds the bias entries once.
+  void set_bias_unit_shift(int k) {
+    if (k > units_.bias_shift_max) k = units_.bias_shift_max;
+    if (k < 0) k = 0;
+    if (k != bias_shift_) rescale_bias(k);
+  }
   const TiltParams& params() const { return params_; }
 
  private:
@@ -223,6 +256,8 @@ class TiltRunner {
   }
 
   void initialise(Real acc_angle_rad) {
+    set_bias_shift(0);  // start-up: the coarse bias unit (bias unit schedule)
+    pending_q_bias_ = 0;
     const double A = units_.angle, Bb = units_.bias, c = units_.cov_scale;
     State x0;
     x0(0) = TiltUnits<T>::wrap(T(static_cast<double>(acc_angle_rad) / A), units_);
@@ -233,6 +268,79 @@ class TiltRunner {
     p0(1, 1) = T(c * sb * sb);
     filter_.reset(x0, p0);
     initialised_ = true;
+  }
+
+  /// Uses the bias unit bias_unit_ / 2^k: the model's F'(0,1) (at the next predict), the bias
+  /// process noise rate c (K / unit)^2 and the bias variance floor follow it.
+  void set_bias_shift(int k) {
+    bias_shift_ = k;
+    units_.bias = bias_unit_ / static_cast<double>(1L << k);
+    const double c = units_.cov_scale;
+    const double kb = params_.bias_random_walk / units_.bias;
+    k_bias_var_rate_ = Real(c * kb * kb);
+    const double floor = params_.min_bias_sigma / units_.bias;
+    bias_var_floor_ = T(c * floor * floor);
+    last_dt_ = Real(0);  // F'(0,1) = -dt unit / A: recomputed at the next predict
+  }
+
+  /// The bias unit schedule of the header comment, on the predicted P and this step's R'.
+  void schedule_bias_unit(Real r_angle, Real dt) {
+    if (units_.bias_shift_max <= 0) return;
+    using std::fabs;
+    const auto& P = filter_.P();
+    // At level k (relative d = k - shift): P'_tb 2^d, P'_b 4^d, b' 2^d, F'(0,1) 2^-d; P'_t and
+    // R' unchanged.
+    Real p_tb = Real(fabs(microkf::to_double(P(0, 1))));
+    Real p_b = Real(microkf::to_double(P(1, 1)));
+    Real b = Real(fabs(microkf::to_double(filter_.x()(1))));
+    Real f = dt * Real(units_.bias / units_.angle);
+    const Real s = Real(microkf::to_double(P(0, 0))) + k_angle_var_ * r_angle;  // P'_t + R'
+    const Real gain_max = Real(units_.bias_gain_max), value_max = Real(units_.bias_value_max),
+               var_max = Real(units_.bias_var_max), coef_min = Real(units_.bias_coefficient_min);
+    int k = bias_shift_;
+    // Coarsen while a bound is broken: |P'_tb| > gain_max s, |b'|, P'_b or |F'(0,1)|.
+    while (k > 0 && (p_tb > gain_max * s || b > value_max || p_b > var_max || f < coef_min)) {
+      --k;
+      p_tb *= Real(0.5);
+      p_b *= Real(0.25);
+      b *= Real(0.5);
+      f *= Real(2);
+    }
+    // Refine while the next level keeps them with a factor 2 (4 for P'_b) to spare.
+    while (k < units_.bias_shift_max && Real(4) * p_tb <= gain_max * s &&
+           Real(4) * b <= value_max && Real(16) * p_b <= var_max && f >= Real(4) * coef_min) {
+      ++k;
+      p_tb *= Real(2);
+      p_b *= Real(4);
+      b *= Real(2);
+      f *= Real(0.5);
+    }
+    if (k != bias_shift_) rescale_bias(k);
+  }
+
+  /// Re-expresses x and P in the bias unit of level k (exact when refining).
+  void rescale_bias(int k) {
+    State x = filter_.x();
+    Covariance P = filter_.P();
+    Real pending = pending_q_bias_;
+    for (int i = bias_shift_; i < k; ++i) {
+      x(1) = x(1) + x(1);
+      P(1, 0) = P(1, 0) + P(1, 0);
+      P(1, 1) = P(1, 1) + P(1, 1);
+      P(1, 1) = P(1, 1) + P(1, 1);
+      pending *= Real(4);
+    }
+    for (int i = bias_shift_; i > k; --i) {
+      x(1) = x(1) * T(0.5);
+      P(1, 0) = P(1, 0) * T(0.5);
+      P(1, 1) = P(1, 1) * T(0.25);
+      pending *= Real(0.25);
+    }
+    P(0, 1) = P(1, 0);
+    filter_.set_x(x);
+    filter_.set_P(P);
+    pending_q_bias_ = pending;
+    set_bias_shift(k);
   }
 
   /// Takes the representable part of an accumulated variance once it reaches min_noise.
@@ -259,6 +367,8 @@ class TiltRunner {
   Real last_dt_ = 0;
   T angle_var_cap_ = T(0);
   T bias_var_floor_ = T(0);
+  double bias_unit_ = 1.0;  ///< the start-up bias unit (rad/s); the current one is units_.bias
+  int bias_shift_ = 0;
   Real pending_q_angle_ = 0;
   Real pending_q_bias_ = 0;
   bool initialised_ = false;

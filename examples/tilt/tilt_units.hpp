@@ -53,6 +53,16 @@ struct Units {
   /// log2(sqrt(cov_scale)) when cov_scale is a power of 4 above 1, else 0: the UKF's sigma
   /// points are then pulled back to the physical spread (GravityMeasurement, tilt_model.hpp).
   int spread_shift = 0;
+  /// Finest bias unit the runner may switch to: bias / 2^bias_shift_max (0: the bias unit is
+  /// fixed). See "Bias unit schedule" in tilt_runner.hpp.
+  int bias_shift_max = 0;
+  /// Bounds the schedule keeps in stored units: the bias gain |K'_b|, the bias |b'|, its
+  /// variance P'_b, and the smallest |F'(0,1)| = dt b_unit / A (its rounding is a relative error
+  /// of the bias coefficient).
+  double bias_gain_max = 0.5;
+  double bias_value_max = 0.375;
+  double bias_var_max = 0.0625;
+  double bias_coefficient_min = 0.0;
 
   /// rad/s per stored gyro-input unit.
   constexpr double input() const { return angle / dt_nominal; }

@@ -6,6 +6,10 @@
 //   R of the accelerometer angle from (0.29 deg)^2 = 220 up to the (5 deg)^2 cap = 16,000
 //   (< 32,768 with P added), steady-state P_theta ~ 0.06 (4,000 LSB), process noise per step
 //   ~1e-4 (6 LSB: accumulated to >= 16 LSB before it is added, see tilt_runner.hpp).
+//   Bias unit schedule (tilt_runner.hpp): at rest P_b is ~60 LSB in 2^-9 rad/s; the runner
+//   refines the unit while P'_b <= 1,024, |b'| <= 4,096, |K'_b| <= 1 (K'_b |y'| within half a
+//   turn, 6,434) and |F'(0,1)| >= 2^-10 (64 LSB: at most 0.8% relative error of the bias
+//   coefficient): at 285.7 Hz that is k = 2 (F'(0,1) = 229 LSB), at 26 Hz k = 6.
 // q1_31 (resolution 2^-31, range [-1, 1)):
 //   angle 2 pi rad (one turn, wrapped to +-1/2), bias 16 pi rad/s, accel 2 pi g / 0.999,
 //   covariance scale 2^8 for the UKF and hybrid, 2^11 for the KF and EKF.
@@ -22,6 +26,12 @@
 //   5 deg ceiling of P_theta reach 1/2 + 0.38 turn, still inside [-1, 1). Without sigma points
 //   (KF, EKF) the bound is S = P + R < 1 at the two 5 deg caps: c = 2^11, 8 times finer, which
 //   matters for the bias variance at rest (docs/tilt.md).
+//   The bias unit of 8 turns/s is what start-up needs; at rest the bias variance is then
+//   ~1.5 LSB (P_b falls from (3 deg/s)^2 to (0.005 deg/s)^2). The runner therefore refines the
+//   bias unit by powers of two while |K'_b| <= 1/2, |b'| <= 3/8, P'_b <= 1/16 and
+//   |F'(0,1)| >= 2^-16 hold (bias_shift_max = 8: down to 1/32 turn/s = 11.25 deg/s, where
+//   F'(0,1) = -8 dt 2^-8 still has 2^17 LSB at 285.7 Hz; "Bias unit schedule" in
+//   tilt_runner.hpp).
 #pragma once
 
 #include "tilt_units.hpp"
@@ -45,6 +55,11 @@ struct TiltUnits<microkf::q16_16> {
     (void)gravity;
     u.cov_scale = 0.5;
     u.min_noise = 16.0 / 65536.0;
+    u.bias_shift_max = 6;
+    u.bias_gain_max = 1.0;        // K'_b |y'| <= half a turn = 6,434 stays far inside the range
+    u.bias_value_max = 4096.0;
+    u.bias_var_max = 1024.0;
+    u.bias_coefficient_min = 1.0 / 1024.0;  // F'(0,1) keeps 64 LSB (0.8% relative)
     u.dt_nominal = dt_nominal;
     return u;
   }
@@ -81,6 +96,8 @@ struct TiltUnits<microkf::q1_31> {
       u.cov_scale = 2048.0;  // S = P + R <= 2 c (5 deg / 360 deg)^2 = 0.79 at both caps
     }
     u.min_noise = 16.0 / 2147483648.0;
+    u.bias_shift_max = 8;
+    u.bias_coefficient_min = 1.0 / 65536.0;  // F'(0,1) keeps 2^15 LSB (1.5e-5 relative)
     u.dt_nominal = dt_nominal;
     return u;
   }
