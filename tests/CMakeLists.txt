@@ -92,6 +92,11 @@ foreach(t test_tilt_model test_tilt_pipeline test_tilt_filters)
   target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
   target_compile_definitions(${t} PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
 endforeach()
+# The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp) against the library EKF.
+microkf_add_test(test_tilt_fast_filter test_tilt_fast_filter.cpp)
+target_include_directories(test_tilt_fast_filter PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
+target_compile_definitions(test_tilt_fast_filter PRIVATE
+  TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
 target_sources(test_tilt_filters PRIVATE
   "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_double.cpp"
   "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_run_float.cpp"

@@ -57,6 +57,16 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_runner.hpp")
   endforeach()
 endif()
 
+# The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp): fast_ekf_<scalar>.
+set(MICROKF_FIRMWARE_FAST_SCALARS float q16_16 CACHE STRING
+  "Scalars of the structure-aware tilt EKF built as firmware")
+if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_fast_filter.hpp")
+  foreach(_scalar IN LISTS MICROKF_FIRMWARE_FAST_SCALARS)
+    microkf_stm32l053_variant(fast_ekf_${_scalar} variant_fast_tilt.cpp
+      MICROKF_FW_SCALAR=${_scalar})
+  endforeach()
+endif()
+
 get_property(_manifest GLOBAL PROPERTY MICROKF_FIRMWARE_MANIFEST)
 file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/microkf_firmware_variants.json"
   CONTENT "{\n${_manifest}  \"\": {}\n}\n")
