@@ -172,7 +172,8 @@ template <class T, class Feed>
 Difference compare_with_library(const std::vector<Raw>& samples, Feed feed) {
   const tilt::TiltParams p{};
   tilt::TiltRunner<tilt::FilterKind::ekf, double, double> reference(p, kDt);
-  tilt::FastTiltFilter<T> fast(tilt::make_fast_tilt_config<T>(p, kDt));
+  const auto config = tilt::make_fast_tilt_config<T>(p, kDt);
+  tilt::FastTiltFilter<T> fast(config);
   Difference d;
   for (const Raw& r : samples) {
     REQUIRE(reference.step(si<double>(r), kDt) == microkf::Status::ok);
@@ -278,7 +279,6 @@ TEST_CASE("integer input conversion equals equations (1)-(3) in double") {
   // 0.577), where the clipped part |a_x| / |a_yz| - limit is the difference of two q16_16
   // values; elsewhere below 1e-3.
   const tilt::TiltParams p{};
-  tilt::FastTiltFilter<double> f(tilt::make_fast_tilt_config<double>(p, kDt));
   const tilt::Units u = tilt::TiltUnits<q16>::make(kDt, p.gravity, false);
   const double A = u.angle, c = u.cov_scale;
   double worst_u = 0, worst_z = 0, worst_r = 0, worst_q = 0;
@@ -303,7 +303,6 @@ TEST_CASE("integer input conversion equals equations (1)-(3) in double") {
   CHECK(worst_z < 2e-3);
   CHECK(worst_r < 2e-4);
   CHECK(worst_q < 5e-3);
-  (void)f;
 }
 
 TEST_CASE("q16_16 kernels give the library's bits: add, sub, mul, and the flag") {
@@ -395,7 +394,8 @@ TEST_CASE("a step that fails leaves the state bit-identical") {
   const tilt::TiltParams p{};
   const auto samples = synthetic_samples();
   SECTION("float: NaN and negative variances are invalid input") {
-    tilt::FastTiltFilter<float> f(tilt::make_fast_tilt_config<float>(p, kDt));
+    const auto config = tilt::make_fast_tilt_config<float>(p, kDt);
+    tilt::FastTiltFilter<float> f(config);
     for (int i = 0; i < 50; ++i) REQUIRE(f.step(float_input(samples[i], f)) == microkf::Status::ok);
     const auto before = bits_of(f);
     auto bad = float_input(samples[50], f);
@@ -414,7 +414,8 @@ TEST_CASE("a step that fails leaves the state bit-identical") {
     CHECK(f.step(float_input(samples[50], f)) == microkf::Status::ok);
   }
   SECTION("q16_16: a saturating step reports saturated and changes nothing") {
-    tilt::FastTiltFilter<q16> f(tilt::make_fast_tilt_config<q16>(p, kDt));
+    const auto config = tilt::make_fast_tilt_config<q16>(p, kDt);
+    tilt::FastTiltFilter<q16> f(config);
     for (int i = 0; i < 50; ++i) REQUIRE(f.step(q16_input(samples[i], f)) == microkf::Status::ok);
     const auto before = bits_of(f);
     microkf::clear_overflow_flag();

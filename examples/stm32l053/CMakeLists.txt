@@ -58,12 +58,36 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_runner.hpp")
 endif()
 
 # The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp): fast_ekf_<scalar>.
+# Built for the flash goal: the filter step (fast_tilt_step.cpp, the code the benchmark times)
+# at the build type's -O2, everything else at -Os, including own -Os copies of the start-up
+# code, drivers and main loop (the generic variants keep theirs at -O2).
 set(MICROKF_FIRMWARE_FAST_SCALARS float q16_16 CACHE STRING
   "Scalars of the structure-aware tilt EKF built as firmware")
-if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_fast_filter.hpp")
+if(EXISTS "${PROJECT_SOURCE_DIR}/examples/tilt/tilt_fast_filter.hpp" AND MICROKF_FIRMWARE_FAST_SCALARS)
+  add_library(microkf_stm32l053_board_os OBJECT
+    startup.cpp clock.cpp usart.cpp i2c.cpp lsm6ds3.cpp timer.cpp errno.cpp)
+  add_library(microkf_stm32l053_app_os OBJECT main.cpp format.cpp)
+  foreach(_lib microkf_stm32l053_board_os microkf_stm32l053_app_os)
+    # No memcpy/memset for the start-up copy loops: their library versions are 300 bytes.
+    target_compile_options(${_lib} PRIVATE -Os -fno-tree-loop-distribute-patterns -fstack-usage)
+    target_include_directories(${_lib} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+    microkf_target_warnings(${_lib})
+  endforeach()
+  set_source_files_properties(variant_fast_tilt.cpp PROPERTIES COMPILE_OPTIONS
+    "-Os;-fno-tree-loop-distribute-patterns")
   foreach(_scalar IN LISTS MICROKF_FIRMWARE_FAST_SCALARS)
-    microkf_stm32l053_variant(fast_ekf_${_scalar} variant_fast_tilt.cpp
-      MICROKF_FW_SCALAR=${_scalar})
+    set(_name fast_ekf_${_scalar})
+    microkf_add_firmware(microkf_stm32l053_${_name}
+      LINKER_SCRIPT "${_ld}"
+      SOURCES variant_fast_tilt.cpp fast_tilt_step.cpp $<TARGET_OBJECTS:microkf_stm32l053_app_os>
+              $<TARGET_OBJECTS:microkf_stm32l053_board_os>
+      LIBRARIES microkf::microkf
+      DEFINITIONS MICROKF_FW_SCALAR=${_scalar})
+    target_include_directories(microkf_stm32l053_${_name} PRIVATE
+      "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/examples")
+    target_link_options(microkf_stm32l053_${_name} PRIVATE "-Wl,--undefined=microkf_fw_state_words")
+    set_property(GLOBAL APPEND_STRING PROPERTY MICROKF_FIRMWARE_MANIFEST
+      "  \"${_name}\": {\"sources\": [\"${CMAKE_CURRENT_SOURCE_DIR}/variant_fast_tilt.cpp\", \"${CMAKE_CURRENT_SOURCE_DIR}/fast_tilt_step.cpp\", \"${CMAKE_CURRENT_SOURCE_DIR}/format.cpp\"], \"definitions\": [\"MICROKF_FW_SCALAR=${_scalar}\", \"\"], \"includes\": [\"${CMAKE_CURRENT_SOURCE_DIR}\", \"${PROJECT_SOURCE_DIR}/examples\", \"${PROJECT_SOURCE_DIR}/include\"], \"system_includes\": [\"$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,\", \">\"]},\n")
   endforeach()
 endif()
 

@@ -26,7 +26,7 @@ int main() {
   for (std::uint32_t sample = 0;; ++sample) {
     while (!lsm6ds3::data_ready()) {
     }
-    lsm6ds3::RawSample raw{};
+    lsm6ds3::RawSample raw;  // filled by read() whenever it is used
     if (!lsm6ds3::read(raw)) {
       stm32l053::usart2_write("# error: I2C read failed\r\n");
       continue;
@@ -36,7 +36,7 @@ int main() {
     microkf_fw_load(&raw);
     microkf_fw_step();
     const std::uint16_t end = stm32l053::timer_now_us();
-    MicrokfFwEstimate estimate{};
+    MicrokfFwEstimate estimate;  // every field written by microkf_fw_read()
     microkf_fw_read(&estimate);
     const std::size_t n = microkf_fw::format_line(
         sample, estimate, stm32l053::timer_elapsed_us(start, end), line);

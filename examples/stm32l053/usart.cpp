@@ -5,17 +5,16 @@
 
 namespace stm32l053 {
 
-void usart2_init(std::uint32_t baud) {
+void usart2_init_brr(std::uint32_t brr) {
   rcc::IOPENR() |= rcc::IOPENR_GPIOA;
   rcc::APB1ENR() |= rcc::APB1ENR_USART2;
   // PA2: alternate function mode (MODER = 10), AF4 = USART2_TX.
   gpio::MODER(gpio::A) = (gpio::MODER(gpio::A) & ~(3u << 4)) | (2u << 4);
   gpio::AFRL(gpio::A) = (gpio::AFRL(gpio::A) & ~(0xFu << 8)) | (4u << 8);
-  // USART2 clocked from APB1 (CCIPR USART2SEL = 00, the reset value); oversampling by 16:
-  // BRR = f_ck / baud, rounded.
+  // USART2 clocked from APB1 (CCIPR USART2SEL = 00, the reset value); oversampling by 16.
   rcc::CCIPR() &= ~(3u << 2);
   usart2::CR1() = 0u;
-  usart2::BRR() = (sysclk_hz + baud / 2u) / baud;
+  usart2::BRR() = brr;
   usart2::CR1() = usart2::CR1_TE | usart2::CR1_UE;
 }
 

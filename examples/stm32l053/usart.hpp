@@ -5,10 +5,15 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "clock.hpp"
+
 namespace stm32l053 {
 
-/// 8N1 at `baud` from the 32 MHz APB1 clock.
-void usart2_init(std::uint32_t baud);
+/// 8N1 with the baud-rate register value `brr` (f_ck / baud, oversampling by 16).
+void usart2_init_brr(std::uint32_t brr);
+/// 8N1 at `baud` from the 32 MHz APB1 clock: BRR = f_ck / baud rounded, formed where the
+/// baud rate is a constant (the core has no divider: a run-time division links __udivsi3).
+inline void usart2_init(std::uint32_t baud) { usart2_init_brr((sysclk_hz + baud / 2u) / baud); }
 void usart2_write(char c);
 void usart2_write(const char* text);
 void usart2_write(const char* data, std::size_t length);

@@ -1,5 +1,6 @@
 // The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp) behind the firmware seam
-// (filter_port.hpp): variants fast_ekf_<scalar>, alongside the generic library ones.
+// (filter_port.hpp): variants fast_ekf_<scalar>, alongside the generic library ones. The step
+// itself is compiled in fast_tilt_step.cpp.
 //
 // MICROKF_FW_SCALAR = q16_16: raw IMU words to the filter's inputs in integer arithmetic
 // (FastTiltRawInput), every constant formed at compile time; the image contains no floating-point
@@ -10,23 +11,14 @@
 #include <new>
 #include <type_traits>
 
+#include "fast_tilt_variant.hpp"
 #include "filter_port.hpp"
-#include "tilt/tilt_fast_filter.hpp"
 #include "tilt/tilt_fast_input.hpp"
-
-#ifndef MICROKF_FW_SCALAR
-#error "define MICROKF_FW_SCALAR (float or q16_16)"
-#endif
 
 namespace {
 
-using scalar_float = float;
-using scalar_double = double;
-using scalar_q16_16 = microkf::q16_16;
-#define MICROKF_FW_CAT2(a, b) a##b
-#define MICROKF_FW_CAT(a, b) MICROKF_FW_CAT2(a, b)
-using Scalar = MICROKF_FW_CAT(scalar_, MICROKF_FW_SCALAR);
-using Filter = tilt::FastTiltFilter<Scalar>;
+using microkf_fw_fast::Filter;
+using microkf_fw_fast::Scalar;
 
 #define MICROKF_FW_STR2(x) #x
 #define MICROKF_FW_STR(x) MICROKF_FW_STR2(x)
@@ -124,7 +116,10 @@ extern "C" void microkf_fw_reset() {
   last_status = microkf::Status::ok;
 }
 
-extern "C" void microkf_fw_load(const lsm6ds3::RawSample* raw) { input = load<Scalar>(*raw); }
+// Constructed in place (guaranteed copy elision) rather than assigned: no struct copy.
+extern "C" void microkf_fw_load(const lsm6ds3::RawSample* raw) {
+  new (&input) tilt::FastTiltInput<Scalar>(load<Scalar>(*raw));
+}
 
 extern "C" void microkf_fw_step() { last_status = filter->step(input); }
 

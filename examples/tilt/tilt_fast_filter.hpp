@@ -4,7 +4,8 @@
 // (tilt_runner.hpp), with no work on known zeros and ones, P stored as its three distinct
 // numbers and no matrix inverse.
 //
-//   tilt::FastTiltFilter<microkf::q16_16> f{tilt::make_fast_tilt_config<microkf::q16_16>(params, 1.0 / 26.0)};
+//   constexpr auto config = tilt::make_fast_tilt_config<microkf::q16_16>(params, 1.0 / 26.0);
+//   tilt::FastTiltFilter<microkf::q16_16> f{config};
 //   microkf::Status s = f.step(in);    // in: FastTiltInput<T> (tilt_fast_input.hpp makes it)
 //
 // Stored units (tilt_units.hpp): theta' = theta / A, b' = b / Bb, accelerations / G, covariances
@@ -80,11 +81,11 @@ struct FastTiltConfig {
   T angle_var_cap = T(0);        ///< c (max_angle_state_sigma / A)^2
   Variance bias_var_floor = Variance(0);  ///< c (min_bias_sigma / Bb)^2
   T half_turn = T(0);            ///< pi / A: the wrap limit
+  T full_turn = T(0);            ///< 2 pi / A
   T initial_bias = T(0);
   T initial_angle_var = T(0);
   T initial_bias_var = T(0);
   std::uint64_t phase_per_raw = 0;  ///< binary-angle units per raw stored angle (fixed point)
-  std::uint64_t angle_per_turn = 0; ///< stored angle per turn, for atan2 (fixed point)
   Units units{};
 };
 
@@ -95,7 +96,7 @@ constexpr FastTiltConfig<T> make_fast_tilt_config(const TiltParams& p, double dt
   const double A = u.angle, Bb = u.bias, c = u.cov_scale;
   FastTiltConfig<T> k{};
   k.units = u;
-  k.f_bias = T(-dt * Bb / A);
+  k.f_bias = T(-dt * Bb / A);  // |F'(0,1)| < 1 (the step multiplies by it with mul_unit)
   const double kb = p.bias_random_walk / Bb;
   k.q_bias = Scalar::variance(c * kb * kb * dt);
   k.min_noise = Scalar::min_noise(u.min_noise);
@@ -104,12 +105,12 @@ constexpr FastTiltConfig<T> make_fast_tilt_config(const TiltParams& p, double dt
   const double floor = p.min_bias_sigma / Bb;
   k.bias_var_floor = Scalar::variance(c * floor * floor);
   k.half_turn = T(kPi / A);
+  k.full_turn = T(2.0 * kPi / A);
   k.initial_bias = T(p.initial_bias / Bb);
   const double sa = p.initial_angle_sigma / A, sb = p.initial_bias_sigma / Bb;
   k.initial_angle_var = T(c * sa * sa);
   k.initial_bias_var = T(c * sb * sb);
   k.phase_per_raw = Scalar::phase_per_raw(A);
-  k.angle_per_turn = Scalar::angle_per_turn(A);
   return k;
 }
 
@@ -119,7 +120,11 @@ class FastTiltFilter {
   using Scalar = FastTiltScalar<T>;
   using Variance = typename Scalar::Variance;
 
+  /// The filter refers to `config`, which must outlive it: firmware keeps it constexpr in
+  /// flash (no RAM, no copy at start-up).
   explicit FastTiltFilter(const FastTiltConfig<T>& config) : k_(config) {}
+  /// A temporary config would dangle.
+  explicit FastTiltFilter(const FastTiltConfig<T>&&) = delete;
 
   /// One sample: the first initialises theta from the accelerometer angle atan2(z_y, z_z)
   /// (no predict, as the runner); every later one predicts (P1, P2) and updates (U1-U4).
@@ -144,25 +149,27 @@ class FastTiltFilter {
     Variance p11 = p11_ + k_.q_bias;
     if (k_.bias_var_floor > p11) p11 = k_.bias_var_floor;  // variance floor (min_bias_sigma)
 
-    T theta = M::add(M::add(theta_, in.u), M::mul(k_.f_bias, bias_));                      // (P1)
+    // Products by |.| <= 1 (F'(0,1), sin, cos, k0) cannot leave the range: mul_unit, mul_gain_unit.
+    T theta = M::add(M::add(theta_, in.u), M::mul_unit(bias_, k_.f_bias));                 // (P1)
     T bias = bias_;
-    const T t = M::add(p01_, M::mul_by_fine(k_.f_bias, p11_));                              // (P2)
-    T p00 = M::add(M::add(p00_, M::mul(k_.f_bias, M::add(p01_, t))), q_angle);
+    const T t = M::add(p01_, M::mul_unit_by_fine(k_.f_bias, p11_));                         // (P2)
+    T p00 = M::add(M::add(p00_, M::mul_unit(M::add(p01_, t), k_.f_bias)), q_angle);
     T p01 = t;
 
     // ---- update in the frame of the predicted angle (U1-U4) ------------------------------
     T s, c;
     M::sin_cos(theta, k_.phase_per_raw, s, c);
-    const T y = M::sub(M::mul(in.z_y, c), M::mul(in.z_z, s));                               // (U1)
+    const T y = M::sub(M::mul_unit(in.z_y, c), M::mul_unit(in.z_z, s));                     // (U1)
     const T innovation_var = M::add(p00, in.r);                                             // (U2)
     if (!(innovation_var > T(0))) return microkf::Status::not_positive_definite;
     T k0, k1;
     M::gains(p00, p01, innovation_var, k0, k1);
-    theta = M::add(theta, M::mul_gain(y, k0));                                              // (U3)
+    // k0 = P00 / (P00 + r) lies in [0, 1]; k1 has no such bound.
+    theta = M::add(theta, M::mul_gain_unit(y, k0));                                         // (U3)
     bias = M::add(bias, M::mul_gain(y, k1));
     p11 = p11 - M::mul_gain_fine(p01, k1);   // (U4), with the prior P01
-    p00 = M::sub(p00, M::mul_gain(p00, k0));
-    p01 = M::sub(p01, M::mul_gain(p01, k0));
+    p00 = M::sub(p00, M::mul_gain_unit(p00, k0));
+    p01 = M::sub(p01, M::mul_gain_unit(p01, k0));
 
     if (overflow.saturated()) return microkf::Status::saturated;
     if (!(p00 > T(0)) || !(p11 > Variance(0)) || !Scalar::finite(theta) || !Scalar::finite(bias) ||
@@ -190,10 +197,10 @@ class FastTiltFilter {
   const FastTiltConfig<T>& config() const { return k_; }
 
  private:
-  /// Out of line and cold: it runs once, and keeping its atan2 out of step() keeps the hot
-  /// path short (Thumb-1 conditional branches reach only 256 bytes).
+  /// Out of line and cold (built for size): it runs once, and keeping it out of step() keeps
+  /// the hot path short (Thumb-1 conditional branches reach only 256 bytes).
   [[gnu::noinline, gnu::cold]] microkf::Status initialise(const FastTiltInput<T>& in) {
-    theta_ = wrap(Scalar::angle_of(in.z_y, in.z_z, k_.angle_per_turn));
+    theta_ = wrap(accelerometer_angle(in.z_y, in.z_z));
     bias_ = k_.initial_bias;
     p00_ = k_.initial_angle_var;
     p01_ = T(0);
@@ -203,14 +210,37 @@ class FastTiltFilter {
     return microkf::Status::ok;
   }
 
-  /// Into (-half turn, half turn] (the runner's TiltUnits<T>::wrap, with the limit formed once).
+  /// atan2(z_y, z_z) in stored units. IEEE: std::atan2. Fixed point: Newton's iteration on the
+  /// update's own tangential innovation, theta <- theta + (z_y cos theta - z_z sin theta), which
+  /// for |z| = 1/A is theta + sin(phi - theta) / A: the error e becomes e - sin e ~ e^3 / 6, so
+  /// from the nearest quarter turn (|e| <= pi/4) four steps leave 0.08, 9e-5, 1e-13 rad and
+  /// then the rounding of one step (the sine and cosine the step already has; no arctangent).
+  [[gnu::cold]] T accelerometer_angle(T zy, T zz) const {
+    if constexpr (!Scalar::is_fixed_point) {
+      using std::atan2;
+      return atan2(zy, zz);
+    } else {
+      const T quarter = T::from_raw(k_.half_turn.raw() / 2);
+      const T abs_y = zy < T(0) ? -zy : zy, abs_z = zz < T(0) ? -zz : zz;
+      T theta = abs_z >= abs_y ? (zz < T(0) ? k_.half_turn : T(0)) : (zy < T(0) ? -quarter : quarter);
+      for (int i = 0; i < 4; ++i) {
+        T s, c;
+        Scalar::sin_cos(theta, k_.phase_per_raw, s, c);
+        theta = Scalar::add(theta, Scalar::sub(Scalar::mul_unit(zy, c), Scalar::mul_unit(zz, s)));
+      }
+      return theta;
+    }
+  }
+
+  /// Into (-half turn, half turn] (the runner's TiltUnits<T>::wrap, with the turn formed once:
+  /// on fixed point 2 (pi / A) rounded once, which is what the runner subtracts in two halves).
   T wrap(T theta) const {
-    while (theta > k_.half_turn) theta = Scalar::sub(Scalar::sub(theta, k_.half_turn), k_.half_turn);
-    while (theta <= -k_.half_turn) theta = Scalar::add(Scalar::add(theta, k_.half_turn), k_.half_turn);
+    while (theta > k_.half_turn) theta = Scalar::sub(theta, k_.full_turn);
+    while (theta <= -k_.half_turn) theta = Scalar::add(theta, k_.full_turn);
     return theta;
   }
 
-  FastTiltConfig<T> k_;
+  const FastTiltConfig<T>& k_;
   T theta_ = T(0), bias_ = T(0), p00_ = T(0), p01_ = T(0);
   Variance p11_ = Variance(0);        ///< at the accumulator's resolution (see step())
   Variance pending_angle_ = Variance(0);

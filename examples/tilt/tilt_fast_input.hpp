@@ -158,18 +158,18 @@ class FastTiltRawInput {
     std::int32_t t = 0;
     T clipped = T(0), to_out = T(0);
     if (yz2 != 0) {
-      const std::int64_t dot = std::int64_t{gy} * ay + std::int64_t{gz} * az;  // LSB^2
-      const std::uint64_t dot_m = static_cast<std::uint64_t>(dot < 0 ? -dot : dot);
+      const std::int64_t dot = std::int64_t{gy * ay} + std::int64_t{gz * az};  // LSB^2, each < 2^30
+      const auto dot_m = static_cast<std::uint32_t>(dot < 0 ? -dot : dot);  // < 2^31
       const T abs_x = abs(ax);
       if (!has_limit_) {
         // 1-axis model: no correction, no model error from it.
       } else if (M::mul(limit_, norm_yz) >= abs_x) {
         // a_x dot / |a_yz|^2: |.| <= tan(30 deg) |omega| < 2^15 LSB, so the Q16 quotient fits.
-        const std::uint64_t num = static_cast<std::uint64_t>(ax_lsb < 0 ? -ax_lsb : ax_lsb) * dot_m;
+        const std::uint64_t num = d::umul32_wide(static_cast<std::uint32_t>(ax_lsb < 0 ? -ax_lsb : ax_lsb), dot_m);
         t = divide_rounded(num << 16, yz2, (ax_lsb < 0) != (dot < 0)).raw;
       } else {
         // +-limit dot / |a_yz| (x axis beyond the limit), and the clipped part of tan(phi).
-        const std::uint64_t num = static_cast<std::uint64_t>(limit_.raw()) * dot_m * 256u;
+        const std::uint64_t num = d::umul32_wide(static_cast<std::uint32_t>(limit_.raw()), dot_m) << 8;
         t = divide_rounded(num, n256, (ax.raw() < 0) != (dot < 0)).raw;
         clipped = abs_x / norm_yz - limit_;
       }
@@ -177,14 +177,11 @@ class FastTiltRawInput {
     } else if (has_limit_) {
       clipped = T(1);  // x axis vertical: the in-plane angle is undefined; distrust the model
     }
-    FastTiltInput<T> in;
     // u = (gyr_x - t) dt / A per LSB, from 16 + 32 fraction bits, rounded to nearest.
     const std::int64_t rate_q16 = (std::int64_t{gx} << 16) - t;
     const auto rate_m = static_cast<std::uint32_t>(rate_q16 < 0 ? -rate_q16 : rate_q16);
     const std::uint64_t u_m = (d::umul32_wide(rate_m, angle_per_lsb_q32_) + (std::uint64_t{1} << 31)) >> 32;
-    in.u = T::make(d::saturate_signed_magnitude(u_m, rate_q16 < 0));
-    in.z_y = M::mul(to_out, working(ay));
-    in.z_z = M::mul(to_out, working(az));
+    const T u = T::make(d::saturate_signed_magnitude(u_m, rate_q16 < 0));
 
     // (2') angle process noise, in the accumulator's units (16 bits below q16_16's).
     const auto w2 = static_cast<std::uint32_t>(gy * gy) + static_cast<std::uint32_t>(gz * gz);  // LSB^2
@@ -203,7 +200,7 @@ class FastTiltRawInput {
       qm = (d::umul32_wide(m2_low, w2) + (1u << 7)) >> 8;  // beyond the ceiling when clamped
     }
     static_assert(FastTiltScalar<T>::extra_bits == 16, "the accumulator holds 2^-32 of q16_16");
-    in.q_angle = base_noise_ + static_cast<std::int64_t>(qm);
+    const FastTiltScalar<T>::Variance q_angle = base_noise_ + static_cast<std::int64_t>(qm);
 
     // (3') variance of the tangential row, white part plus motion part, at most the cap; each
     // part is compared with the cap before it is divided out, so nothing saturates.
@@ -218,8 +215,8 @@ class FastTiltRawInput {
       const T sum = M::add(white, M::mul(motion, motion));
       if (sum < var_cap_) r = sum;
     }
-    in.r = r;
-    return in;
+    // Built whole at the end (no zero-initialisation of the struct first).
+    return {u, q_angle, M::mul(to_out, working(ay)), M::mul(to_out, working(az)), r};
   }
 
  private:
@@ -227,7 +224,7 @@ class FastTiltRawInput {
   static constexpr std::uint64_t q32(double v) { return static_cast<std::uint64_t>(v * 4294967296.0 + 0.5); }
   /// round(x k / 2^32) for a Q32 constant k, from 32 x 32-bit products.
   static std::uint64_t mul_q32(std::uint32_t x, std::uint64_t k) {
-    const std::uint64_t whole = std::uint64_t{x} * static_cast<std::uint32_t>(k >> 32);
+    const std::uint64_t whole = microkf::detail::umul32_wide(x, static_cast<std::uint32_t>(k >> 32));
     const std::uint64_t part = microkf::detail::umul32_wide(x, static_cast<std::uint32_t>(k));
     return whole + ((part + (std::uint64_t{1} << 31)) >> 32);
   }

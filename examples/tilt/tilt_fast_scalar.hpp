@@ -8,6 +8,11 @@
 //   FastTiltScalar<T>::sin_cos(...)     sin, cos of the predicted angle (the measurement frame)
 //   FastTiltScalar<T>::gains(...)       k0 = a0 / S, k1 = a1 / S
 //
+// The fixed-point kernels that run once per step (release, sin_cos, gains, the wide products by
+// the bias gain) are out of line: their call costs a few cycles, their
+// inlined copies would cost flash; the ones that run several times per step (add, sub, mul_unit,
+// mul_gain_unit) are inline.
+//
 // IEEE types (float, double): variances are plain T; nothing is held back (min_noise = 0). The
 // gains are two correctly rounded divides. double takes std::sin/std::cos; float takes the
 // library's integer sine on binary angles (detail/binary_angle.hpp, error below 2^-31), which
@@ -107,6 +112,25 @@ struct ReciprocalStart {
 };
 inline constexpr ReciprocalStart reciprocal_start{};
 
+/// The high word of a * b without the al bl partial product and the low halves of the cross
+/// products: at most 2 below floor(a b / 2^32), i.e. within 2^-31 of a Q0.32 product. Three MULS
+/// instead of four and no carry chain, for the q16_16 sine and reciprocal, whose results are
+/// rounded to 2^-16 (or carry 2^-27 of relative error) anyway.
+constexpr std::uint32_t umul32_high_approx(std::uint32_t a, std::uint32_t b) {
+  const std::uint32_t ah = a >> 16, al = a & 0xFFFFu, bh = b >> 16, bl = b & 0xFFFFu;
+  return ah * bh + ((ah * bl) >> 16) + ((al * bh) >> 16);
+}
+
+/// High word of a * b, rounded (Exact) or as umul32_high_approx.
+template <bool Exact>
+constexpr std::uint32_t umul32_high(std::uint32_t a, std::uint32_t b) {
+  if constexpr (Exact) {
+    return microkf::detail::umul32_high_rounded(a, b);
+  } else {
+    return umul32_high_approx(a, b);
+  }
+}
+
 struct SinCos {
   microkf::detail::UnitValue sin, cos;
 };
@@ -160,7 +184,7 @@ struct FastTiltScalar<T, std::enable_if_t<std::is_floating_point_v<T>>> {
   static T coarse(Variance v) { return v; }
   /// a * b at the accumulator's resolution, and a * v for v held at it.
   static Variance mul_fine(T a, T b) { return a * b; }
-  static T mul_by_fine(T a, Variance v) { return a * v; }
+  static T mul_unit_by_fine(T u, Variance v) { return u * v; }
 
   /// Everything accumulated (min_noise = 0: IEEE types resolve any variance).
   static T release(Variance& pending, Variance) {
@@ -185,16 +209,10 @@ struct FastTiltScalar<T, std::enable_if_t<std::is_floating_point_v<T>>> {
   }
   static constexpr std::uint64_t phase_per_raw(double /*angle_unit*/) { return 0; }
 
-  /// atan2(y, x) in stored angle units (radians for IEEE types).
-  static constexpr std::uint64_t angle_per_turn(double /*angle_unit*/) { return 0; }
-  static T angle_of(T y, T x, std::uint64_t /*angle_per_turn*/) {
-    using std::atan2;
-    return atan2(y, x);
-  }
-
   static T add(T a, T b) { return a + b; }
   static T sub(T a, T b) { return a - b; }
   static T mul(T a, T b) { return a * b; }
+  static T mul_unit(T a, T u) { return a * u; }
 
   /// k = a / S for the two rows of P h^T; S > 0 is checked by the caller. IEEE types hold the
   /// gains as they are (gain_bits = 0); mul_gain(a, k) = a k, mul_gain_fine(a, k) = a k.
@@ -204,6 +222,7 @@ struct FastTiltScalar<T, std::enable_if_t<std::is_floating_point_v<T>>> {
     k1 = a1 / s;
   }
   static T mul_gain(T a, T k) { return a * k; }
+  static T mul_gain_unit(T a, T k) { return a * k; }
   static Variance mul_gain_fine(T a, T k) { return a * k; }
 };
 
@@ -225,7 +244,7 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
   static constexpr Variance min_noise(double v) { return variance(v); }
 
   /// A variance held at the accumulator's resolution: the raw word with 16 more fraction bits.
-  static Variance fine(T v) { return static_cast<Variance>(v.raw()) * (Variance{1} << extra_bits); }
+  static Variance fine(T v) { return shifted_up(v.raw()); }
   /// Rounded to T (to nearest, ties up), saturated with the flag raised.
   static T coarse(Variance v) {
     const Variance whole = (v + (Variance{1} << (extra_bits - 1))) >> extra_bits;
@@ -245,27 +264,31 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
     return (a.raw() < 0) != (b.raw() < 0) ? -v : v;
   }
 
-  /// a * v rounded to T (to nearest, ties away from zero), saturated: with |v| = vh 2^32 + vl,
-  /// |a||v| / 2^(F+16) = (|a| vh 2^32 + |a| vl) / 2^32 for F = 16.
-  static T mul_by_fine(T a, Variance v) {
-    static_assert(F == extra_bits, "mul_by_fine is written for q16_16");
-    const std::uint32_t ma = microkf::detail::magnitude32(a.raw());
+  /// u * v for |u| < 1 (F'(0,1)) and v at the accumulator's resolution, rounded to T (to
+  /// nearest, ties away from zero): with |v| = vh 2^32 + vl, vl = vm 2^16 + vn and m = |u| < 2^16,
+  ///   round(m |v| / 2^32) = m vh + (m vm + (m vn >> 16) + 2^15) >> 16,
+  /// three MULS whose sums stay below 2^32. Saturates (with the flag) only if |v| >= 2^47.
+  static T mul_unit_by_fine(T u, Variance v) {
+    static_assert(F == extra_bits, "mul_unit_by_fine is written for q16_16");
+    const std::uint32_t m = microkf::detail::magnitude32(u.raw());
     const auto mv = static_cast<std::uint64_t>(v < 0 ? -v : v);
-    const std::uint64_t high = microkf::detail::umul32_wide(ma, static_cast<std::uint32_t>(mv >> 32));
-    const std::uint64_t low = microkf::detail::umul32_wide(ma, static_cast<std::uint32_t>(mv));
-    const std::uint64_t m = high + ((low + (std::uint64_t{1} << 31)) >> 32);
-    return T::make(microkf::detail::saturate_signed_magnitude(m, (a.raw() < 0) != (v < 0)));
+    const auto vh = static_cast<std::uint32_t>(mv >> 32), vl = static_cast<std::uint32_t>(mv);
+    const bool negative = (u.raw() < 0) != (v < 0);
+    if (vh >= 0x8000u || m >= 0x10000u) return saturated(negative);
+    const std::uint32_t t = m * (vl >> 16) + ((m * (vl & 0xFFFFu)) >> 16) + 0x8000u;
+    const std::uint32_t r = m * vh + (t >> 16);
+    return T::from_raw(static_cast<std::int32_t>(negative ? 0u - r : r));
   }
 
   /// The representable part of `pending` once it reaches `min_noise` (rounded to nearest; the
   /// remainder, within half an LSB, stays pending), else 0. Saturates at T::max() without
   /// raising the flag: the caller clips the noise to the variance ceiling anyway.
-  static T release(Variance& pending, Variance min_noise) {
+  [[gnu::noinline]] static T release(Variance& pending, Variance min_noise) {
     if (pending < min_noise) return T(0);
     const std::int64_t whole = (pending + (std::int64_t{1} << (extra_bits - 1))) >> extra_bits;
     const std::int32_t raw = whole > microkf::detail::raw_max ? microkf::detail::raw_max
                                                                : static_cast<std::int32_t>(whole);
-    pending -= static_cast<std::int64_t>(raw) * (std::int64_t{1} << extra_bits);
+    pending -= shifted_up(raw);
     return T::from_raw(raw);
   }
 
@@ -276,29 +299,10 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
         angle_unit * static_cast<double>(std::uint64_t{1} << (64 - F)) / (2.0 * 3.14159265358979323846) + 0.5);
   }
 
-  /// atan2(y, x) in stored angle units, straight from the library's integer arctangent in turns
-  /// (2^-62 turn), without rounding to the radian format first: raw = turns31 * k / 2^32 with
-  /// turns31 in 2^-31 turn and k = round(2 pi 2^(F+1) / unit) (compile time).
-  static constexpr std::uint64_t angle_per_turn(double angle_unit) {
-    return static_cast<std::uint64_t>(2.0 * 3.14159265358979323846 *
-                                          static_cast<double>(std::uint64_t{1} << (F + 1)) / angle_unit + 0.5);
-  }
-  static T angle_of(T y, T x, std::uint64_t angle_per_turn) {
-    const std::int64_t turns = microkf::detail::atan2_turns_q62(y.raw(), x.raw());
-    const bool negative = turns < 0;
-    const std::uint64_t magnitude = negative ? 0u - static_cast<std::uint64_t>(turns)
-                                             : static_cast<std::uint64_t>(turns);
-    const auto turns31 = static_cast<std::uint32_t>(microkf::detail::round_shift_half_away<31>(magnitude));
-    const std::uint64_t whole = std::uint64_t{turns31} * static_cast<std::uint32_t>(angle_per_turn >> 32);
-    const std::uint64_t part = microkf::detail::umul32_wide(turns31, static_cast<std::uint32_t>(angle_per_turn));
-    const std::uint64_t raw = whole + ((part + (std::uint64_t{1} << 31)) >> 32);
-    return T::make(microkf::detail::saturate_signed_magnitude(raw, negative));
-  }
-
   /// sin and cos of the stored angle theta (raw r): phase = r * phase_per_raw / 2^32 modulo
   /// 2^32, i.e. bits 32..63 of the signed 32 x 64-bit product, rounded (as in
   /// microkf::detail::fixed_binary_angle, with the stored angle's unit folded in).
-  static void sin_cos(T theta, std::uint64_t phase_per_raw, T& s, T& c) {
+  [[gnu::noinline]] static void sin_cos(T theta, std::uint64_t phase_per_raw, T& s, T& c) {
     const auto raw = static_cast<std::uint32_t>(theta.raw());
     const auto c_low = static_cast<std::uint32_t>(phase_per_raw);
     const auto c_high = static_cast<std::uint32_t>(phase_per_raw >> 32);
@@ -363,6 +367,22 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
     }
   }
 
+  /// a * u for |u| <= 1 (sin, cos, F'(0,1)): the same bits as mul(), from two MULS, since
+  /// |a| u / 2^16 = ah u + (al u + 2^15) / 2^16 with al u + 2^15 < 2^32 and ah u <= 2^31. Only
+  /// -32768 * -1 leaves the range.
+  static T mul_unit(T a, T u) {
+    if constexpr (F == 16) {
+      const std::uint32_t ma = microkf::detail::magnitude32(a.raw());
+      const std::uint32_t mu = microkf::detail::magnitude32(u.raw());  // <= 2^16
+      const bool negative = (a.raw() < 0) != (u.raw() < 0);
+      const std::uint32_t m = (ma >> 16) * mu + (((ma & 0xFFFFu) * mu + 0x8000u) >> 16);
+      if (m > 0x7FFFFFFFu + (negative ? 1u : 0u)) return saturated(negative);
+      return T::from_raw(static_cast<std::int32_t>(negative ? 0u - m : m));
+    } else {
+      return mul(a, u);
+    }
+  }
+
   /// x ~ 2^62 / d in Q30 for d in [2^31, 2^32) (i.e. 1/D, D = d 2^-32 in [1/2, 1)): a table
   /// start (relative error below 2^-7) and two Newton-Raphson steps x <- x (1 + e),
   /// e = 1 - D x, which square the error: 2^-14, then 2^-28 (plus the Q30 arithmetic's 2^-30).
@@ -371,10 +391,14 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
                       (static_cast<std::uint32_t>(fast_detail::reciprocal_start[(d >> 25) & 63u]) << 14);
     for (int i = 0; i < 2; ++i) {
       // D x in Q32 is about 2^32; e = 1 - D x in Q32 as a signed word (|e| < 1/2).
-      const auto dx = static_cast<std::uint32_t>(microkf::detail::umul32_wide(d, x) >> 30);
+      // (d x) >> 30 from the high word (x < 2^31, so d x < 2^63): the 3-MULS high word is
+      // within 2 of exact, i.e. 2^-30 of D x; two steps end within 2^-27 of 1/D.
+      const std::uint32_t high = fast_detail::umul32_high_approx(d, x);
+      const std::uint32_t low_bits = static_cast<std::uint32_t>(d * x) >> 30;  // bits 30, 31 exactly
+      const std::uint32_t dx = (high << 2) | low_bits;
       const auto e = static_cast<std::int32_t>(0u - dx);
       const std::uint32_t magnitude = e < 0 ? 0u - static_cast<std::uint32_t>(e) : static_cast<std::uint32_t>(e);
-      const auto correction = static_cast<std::uint32_t>(microkf::detail::umul32_wide(x, magnitude) >> 32);
+      const std::uint32_t correction = fast_detail::umul32_high_approx(x, magnitude);
       x = e < 0 ? x - correction : x + correction;
     }
     return x;
@@ -386,7 +410,7 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
   /// while it changes slowly. Range |k| < 2^(15 - gain_bits) = 128 (the tilt gains stay below 2).
   /// With S = d 2^-n (d normalised), a / S in these units is |a| x 2^(F + gain_bits + n - 62).
   static constexpr int gain_bits = 8;
-  static void gains(T a0, T a1, T s, T& k0, T& k1) {
+  [[gnu::noinline]] static void gains(T a0, T a1, T s, T& k0, T& k1) {
     auto d = static_cast<std::uint32_t>(s.raw());   // S > 0: checked by the caller
     int n = 0;
     for (int step = 16; step >= 1; step >>= 1) {
@@ -401,14 +425,24 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
     k1 = scaled(a1, x, shift);
   }
   /// a k for a gain from gains(): round(a k / 2^(F + gain_bits)), saturated.
-  static T mul_gain(T a, T k) {
+  [[gnu::noinline]] static T mul_gain(T a, T k) {
     const std::uint64_t m = microkf::detail::umul32_wide(microkf::detail::magnitude32(a.raw()),
                                                          microkf::detail::magnitude32(k.raw()));
     return T::make(microkf::detail::saturate_signed_magnitude(
         microkf::detail::round_shift_half_away<F + gain_bits>(m), (a.raw() < 0) != (k.raw() < 0)));
   }
+  /// a k for a gain 0 <= k <= 1 (+ the reciprocal's 2^-26): |a k| <= |a| (+ 1 LSB), so the
+  /// rounded product of the 64-bit magnitude fits one word: bits 24..55, plus bit 23.
+  static T mul_gain_unit(T a, T k) {
+    const std::uint64_t p = microkf::detail::umul32_wide(microkf::detail::magnitude32(a.raw()),
+                                                         static_cast<std::uint32_t>(k.raw()));
+    const auto m = static_cast<std::uint32_t>((p + (std::uint64_t{1} << (F + gain_bits - 1))) >> (F + gain_bits));
+    const bool negative = a.raw() < 0;
+    if (m > 0x7FFFFFFFu + (negative ? 1u : 0u)) return saturated(negative);
+    return T::from_raw(static_cast<std::int32_t>(negative ? 0u - m : m));
+  }
   /// a k at the accumulator's resolution 2^-(F+16): round(a k / 2^(F + gain_bits - 16)).
-  static Variance mul_gain_fine(T a, T k) {
+  [[gnu::noinline]] static Variance mul_gain_fine(T a, T k) {
     const std::uint64_t m = microkf::detail::umul32_wide(microkf::detail::magnitude32(a.raw()),
                                                          microkf::detail::magnitude32(k.raw()));
     const auto v = static_cast<Variance>(microkf::detail::round_shift_half_away<F + gain_bits - extra_bits>(m));
@@ -416,15 +450,36 @@ struct FastTiltScalar<microkf::Fixed<I, F>, void> {
   }
 
  private:
-  static T saturated(bool negative) {
+  /// v 2^16 as an int64, by a shift of the two's-complement word (an int64 multiply is a
+  /// library call on ARMv6-M; shifting a negative value left is defined from C++20 on, and
+  /// the unsigned detour gives the same bits in C++17).
+  static Variance shifted_up(std::int32_t v) {
+    return static_cast<Variance>(static_cast<std::uint64_t>(static_cast<Variance>(v)) << extra_bits);
+  }
+
+  /// The bound on the result's side, with the flag raised. Out of line and cold: it only runs
+  /// when a step fails, and one copy serves every kernel inlined into the step.
+  [[gnu::noinline, gnu::cold]] static T saturated(bool negative) {
     return T::make({negative ? microkf::detail::raw_min : microkf::detail::raw_max, true});
   }
 
+  /// round(|a| x / 2^shift) with the sign of a, 7 <= shift <= 37 (q16_16): the 64-bit product
+  /// shifted in 32-bit words (a variable 64-bit shift is a library call on ARMv6-M).
   static T scaled(T a, std::uint32_t x, int shift) {
-    const std::uint32_t m = microkf::detail::magnitude32(a.raw());
-    const std::uint64_t p = microkf::detail::umul32_wide(m, x);
-    const std::uint64_t q = (p + (std::uint64_t{1} << (shift - 1))) >> shift;
-    return T::make(microkf::detail::saturate_signed_magnitude(q, a.raw() < 0));
+    const std::uint64_t p = microkf::detail::umul32_wide(microkf::detail::magnitude32(a.raw()), x);
+    const auto high = static_cast<std::uint32_t>(p >> 32), low = static_cast<std::uint32_t>(p);
+    const int s1 = shift - 1;  // q = p >> (shift - 1), then (q + 1) >> 1 rounds half away
+    std::uint32_t q;
+    if (s1 >= 32) {
+      q = high >> (s1 - 32);
+    } else {
+      if (high >> s1) return saturated(a.raw() < 0);  // q >= 2^32
+      q = (high << (32 - s1)) | (low >> s1);
+    }
+    const std::uint32_t m = (q >> 1) + (q & 1u);
+    const bool negative = a.raw() < 0;
+    if (m > 0x7FFFFFFFu + (negative ? 1u : 0u)) return saturated(negative);
+    return T::from_raw(static_cast<std::int32_t>(negative ? 0u - m : m));
   }
 };
 
