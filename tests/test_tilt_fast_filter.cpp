@@ -217,10 +217,11 @@ std::array<std::uint64_t, 8> bits_of(const tilt::FastTiltFilter<T>& f) {
 TEST_CASE("fast step (double) equals the library EKF on the recording and on synthetic motion") {
   // Same equations: the radial row of the rotated gravity measurement has a zero Jacobian, the
   // tangential one H = [slope, 0], and (U4) is the Joseph form written out, so only round-off
-  // differs (Eigen's batch update with its 2x2 LDL^T against two divides): 1e-12 of the
-  // quantities' own size, far inside these bounds.
+  // differs (Eigen's batch update with its 2x2 LDL^T against two divides): measured 4.4e-16 rad
+  // and 2.4e-15 of P's own size over both runs, far inside these bounds.
   for (const auto& samples : {recording_samples(), synthetic_samples()}) {
     const Difference d = compare_with_library<double>(samples, double_input);
+    INFO("double: " << d.theta << " rad, " << d.bias << " rad/s, P " << d.p00 << " " << d.p01 << " " << d.p11);
     CHECK(d.theta < 1e-10);
     CHECK(d.bias < 1e-10);
     CHECK(d.p00 < 1e-9);
@@ -232,9 +233,11 @@ TEST_CASE("fast step (double) equals the library EKF on the recording and on syn
 TEST_CASE("fast step (float) follows the library EKF in double") {
   // float carries 24 bits: the angle's own rounding is 2^-24 pi = 1.9e-7 rad per step, and the
   // filter forgets an error with its time constant (a few steps at 26 Hz), so the difference
-  // stays at a few 1e-6 rad; bounds are 10x the measured worst case.
+  // stays at a few 1e-6 rad (measured 1.7e-6 rad, 2.5e-7 rad/s, 1.1e-5 of P); the bounds leave
+  // a factor 20 or more.
   for (const auto& samples : {recording_samples(), synthetic_samples()}) {
     const Difference d = compare_with_library<float>(samples, float_input);
+    INFO("float: " << d.theta << " rad, " << d.bias << " rad/s, P " << d.p00 << " " << d.p11);
     CHECK(d.theta < 5e-5);   // rad (0.003 deg)
     CHECK(d.bias < 5e-6);    // rad/s
     CHECK(d.p00 < 1e-3);

@@ -453,7 +453,11 @@ def run_step(args):
     return 1 if failures else 0
 
 
-TILT_FILTERS = ("kf_", "ekf_", "ukf_", "hybrid_")
+TILT_FILTERS = ("kf_", "ekf_", "ukf_", "hybrid_", "fast_ekf_")
+# Variants whose goals run.sh always gates (the others are gated with MICROKF_CM0_GATE_GOALS=1):
+# the structure-aware tilt EKF meets them; emulated counts are deterministic, so a gate cannot
+# flake.
+GATED_VARIANTS = ("fast_ekf_q16_16", "fast_ekf_float")
 
 
 def is_tilt_variant(name: str) -> bool:
@@ -478,9 +482,9 @@ def goal_text(row):
 
 def steps_markdown(rows):
     lines = ["| variant | instructions | est. cycles (mean) | max | 1 WS bound | time at 32 MHz | "
-             "CPU at 26 Hz | paper (37,760) / this | flash (text+data) | RAM static | step stack | "
-             "host match | goals |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
+             "CPU at 26 Hz | paper (37,760) / this | load (mean) | flash (text+data) | RAM static | "
+             "step stack | host match | goals |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
     for r in rows:
         if not r["host_compared"]:
             match = "-"
@@ -495,7 +499,7 @@ def steps_markdown(rows):
             f"| {r['variant']} | {r['step_instructions_mean']:.0f} | {r['step_cycles_mean']:.0f} | "
             f"{r['step_cycles_max']} | {r['step_cycles_1ws_mean']:.0f} | "
             f"{r['step_us_at_32mhz']:.1f} us | {r['cpu_load_26hz_percent']:.3f} % | "
-            f"{r['vs_paper']:.2f} | {r['flash']} B | {r['ram_static']} B | "
+            f"{r['vs_paper']:.2f} | {r['load_cycles_mean']:.0f} | {r['flash']} B | {r['ram_static']} B | "
             f"{r['stack_step_max']} B | {match} | {goal_text(r)} |")
     return "\n".join(lines) + "\n"
 
@@ -604,10 +608,13 @@ def write_csv(path, rows):
         w.writerows(rows)
 
 
-def goal_failures(rows):
+def goal_failures(rows, only=None):
+    """Unmet goals of the tilt variants (of those named in `only`, if given)."""
     failed = []
     for r in rows:
         if not is_tilt_variant(r["variant"]):
+            continue
+        if only is not None and r["variant"] not in only:
             continue
         g = GOALS.get(r["scalar"])
         if g and r["step_cycles_max"] > g["cycles"]:
@@ -622,9 +629,14 @@ def goal_failures(rows):
 def run_goals(args):
     with open(os.path.join(args.out_dir, "steps.json")) as f:
         rows = json.load(f)["variants"]
-    failed = goal_failures(rows)
+    only = [v for v in args.variants.split(",") if v] if args.variants else None
+    failed = goal_failures(rows, only)
     for msg in failed:
         print("GOAL NOT MET:", msg)
+    judged = [r["variant"] for r in rows if is_tilt_variant(r["variant"])
+              and (only is None or r["variant"] in only)]
+    print(f"goals gated on {', '.join(judged) if judged else 'no variant'}: "
+          f"{'FAILED' if failed else 'met'}")
     return 1 if failed else 0
 
 
@@ -647,7 +659,10 @@ def run_report(args):
         with open(os.path.join(d, "steps.json")) as f:
             rows = json.load(f)["variants"]
         failed = goal_failures(rows)
-        parts += ["Goals not met: " + ("; ".join(failed) if failed else "none"), ""]
+        gated = [v for v in GATED_VARIANTS if any(r["variant"] == v for r in rows)]
+        parts += ["Goals not met: " + ("; ".join(failed) if failed else "none"), "",
+                  "Always gated (run.sh): " + (", ".join(gated) if gated else "none") +
+                  "; every tilt variant with MICROKF_CM0_GATE_GOALS=1.", ""]
     if os.path.exists(os.path.join(d, "fil.csv")):
         with open(os.path.join(d, "fil.csv")) as f:
             fil = list(csv.DictReader(f))
@@ -707,6 +722,9 @@ def main():
     for name in ("report", "goals"):
         r = sub.add_parser(name)
         r.add_argument("out_dir")
+        if name == "goals":
+            r.add_argument("--variants", default="",
+                           help="comma-separated variants to judge (default: every tilt variant)")
     c = sub.add_parser("samples")
     c.add_argument("csv")
     c.add_argument("--out", required=True)

@@ -10,8 +10,9 @@
 #      compared with the host build                              -> fil.csv, uart_<variant>.txt
 #   5. the report                                                 -> cortex_m0_benchmark.md
 # Exits non-zero on any failure: an emulation error, a host mismatch, non-deterministic counts,
-# a forbidden symbol. Goals (cycles, flash, RAM) are reported, and gated only where
-# MICROKF_CM0_GATE_GOALS=1 is set.
+# a forbidden symbol, or an unmet goal (cycles, flash, RAM) of a gated variant:
+# MICROKF_CM0_GATED_VARIANTS (default fast_ekf_q16_16,fast_ekf_float, the variants that meet
+# them; empty: none), or every tilt variant with MICROKF_CM0_GATE_GOALS=1.
 #
 # Environment: MICROKF_CM0_STEP_SAMPLES (default 2600 = 100 s at 26 Hz, all checked against the
 # host), MICROKF_CM0_MEASURED (default 32: samples spread over them whose cycles are counted),
@@ -85,8 +86,11 @@ echo "== firmware in the loop ($fil_samples samples)"
 "$python" "$here/bench.py" fil "${variants[@]}" --samples "$samples" --out "$out_dir" \
   --host-dir "$out_dir/host" --max-samples "$fil_samples" || status=1
 "$python" "$here/bench.py" report "$out_dir" > "$out_dir/cortex_m0_benchmark.md" || status=1
+gated=${MICROKF_CM0_GATED_VARIANTS-fast_ekf_q16_16,fast_ekf_float}
 if [ "${MICROKF_CM0_GATE_GOALS:-0}" = 1 ]; then
   "$python" "$here/bench.py" goals "$out_dir" || status=1
+elif [ -n "$gated" ]; then
+  "$python" "$here/bench.py" goals "$out_dir" --variants "$gated" || status=1
 fi
 echo "results in $out_dir"
 exit $status
