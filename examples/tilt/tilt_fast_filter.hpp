@@ -8,10 +8,14 @@
 //   tilt::FastTiltFilter<microkf::q16_16> f{config};
 //   microkf::Status s = f.step(in);    // in: FastTiltInput<T> (tilt_fast_input.hpp makes it)
 //
-// Stored units (tilt_units.hpp): theta' = theta / A, b' = b / Bb, accelerations / G, covariances
-// times c. The step period dt is fixed at construction (the firmware runs at the IMU's output
-// rate), so F and the bias noise are constants, and the gyro input u is the angle increment of
-// one step in stored units (B = 1).
+// Stored units (tilt_units.hpp, the start-up units): theta' = theta / A, b' = b / Bb,
+// covariances times c; the accelerometer enters as its in-plane direction times 1/A (below).
+// The step period dt is fixed at construction (the firmware runs at the IMU's output rate), so
+// F and the bias noise are constants, and the gyro input u is the angle increment of one step
+// in stored units (B = 1). Where the runner refines the stored bias unit at rest (its bias unit
+// schedule), this step keeps the unit and holds P11 with 16 and the gains with 8 more fraction
+// bits than T (tilt_fast_scalar.hpp): on q16_16 the bias variance and gain at rest are then
+// resolved to 2^-32 and 2^-24 instead of a few LSB.
 //
 // Predict (F = [[1, f], [0, 1]], f = -dt Bb / A; Q = diag(q_theta, q_b)):
 //   theta' <- theta' + u + f b',                                                         (P1)
