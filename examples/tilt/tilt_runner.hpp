@@ -64,6 +64,7 @@
 #endif
 
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 
 namespace tilt {
@@ -136,6 +137,19 @@ class TiltRunner {
     k_accel_var_ = Real(c * g * g / (G * G));
     const double cap = params.max_angle_state_sigma / A;
     angle_var_cap_ = T(c * cap * cap);
+    if constexpr (microkf::is_fixed_point_v<T>) {
+      const double lsb = 1.0 / static_cast<double>(std::int64_t{1} << T::frac_bits);
+      bias_value_max_raw_ = static_cast<std::int64_t>(units_.bias_value_max / lsb);
+      bias_var_max_raw_ = static_cast<std::int64_t>(units_.bias_var_max / lsb);
+      int e = 0;  // bias_gain_max = 2^e (a power of two)
+      for (double v = units_.bias_gain_max; v < 1.0 && e > -30; v *= 2.0) --e;
+      for (double v = units_.bias_gain_max; v >= 2.0 && e < 30; v *= 0.5) ++e;
+      gain_shift_ = e;
+      k_angle_var_raw_ = Real(c / (A * A) / lsb);
+      raw_per_unit_ = Real(1.0 / lsb);
+      unit_per_raw_ = Real(lsb);
+    }
+    min_noise_ = Real(units_.min_noise);
     set_bias_shift(0);
   }
 
@@ -155,6 +169,7 @@ class TiltRunner {
     // ---- predict: theta += dt (u - b), P = F P F^T + Q -----------------------------------
     if (!(in.dt == last_dt_)) { // F and B change only with dt (decimated or jittering rates)
       process_.set_dt(static_cast<double>(in.dt), units_);
+      set_coefficient_shift_limit(static_cast<double>(in.dt));
       last_dt_ = in.dt;
     }
     pending_q_angle_ += k_angle_var_ * in.q_angle;
@@ -180,7 +195,7 @@ class TiltRunner {
 
     // ---- update with the accelerometer ---------------------------------------------------
     const Real r_angle = angle_variance(in, params_);
-    schedule_bias_unit(r_angle, in.dt);
+    schedule_bias_unit(r_angle);
     microkf::Status updated;
     if constexpr (K == FilterKind::kf) {
       // (a) z = theta: the accelerometer angle, brought within half a turn of the prediction
@@ -283,39 +298,64 @@ class TiltRunner {
     last_dt_ = Real(0);  // F'(0,1) = -dt unit / A: recomputed at the next predict
   }
 
-  /// The bias unit schedule of the header comment, on the predicted P and this step's R'.
-  void schedule_bias_unit(Real r_angle, Real dt) {
-    if (units_.bias_shift_max <= 0) return;
-    using std::fabs;
-    const auto& P = filter_.P();
-    // At level k (relative d = k - shift): P'_tb 2^d, P'_b 4^d, b' 2^d, F'(0,1) 2^-d; P'_t and
-    // R' unchanged.
-    Real p_tb = Real(fabs(microkf::to_double(P(0, 1))));
-    Real p_b = Real(microkf::to_double(P(1, 1)));
-    Real b = Real(fabs(microkf::to_double(filter_.x()(1))));
-    Real f = dt * Real(units_.bias / units_.angle);
-    const Real s = Real(microkf::to_double(P(0, 0))) + k_angle_var_ * r_angle;  // P'_t + R'
-    const Real gain_max = Real(units_.bias_gain_max), value_max = Real(units_.bias_value_max),
-               var_max = Real(units_.bias_var_max), coef_min = Real(units_.bias_coefficient_min);
-    int k = bias_shift_;
-    // Coarsen while a bound is broken: |P'_tb| > gain_max s, |b'|, P'_b or |F'(0,1)|.
-    while (k > 0 && (p_tb > gain_max * s || b > value_max || p_b > var_max || f < coef_min)) {
-      --k;
-      p_tb *= Real(0.5);
-      p_b *= Real(0.25);
-      b *= Real(0.5);
-      f *= Real(2);
+
+  /// The bias unit schedule of the header comment, on the predicted P and this step's
+  /// accelerometer angle variance r (rad^2). Fixed point only (IEEE types keep their unit:
+  /// bias_shift_max = 0); the comparisons are on raw words, R' = c r / A^2 enters as one
+  /// Real-to-integer conversion (no soft double on the MCU).
+  void schedule_bias_unit(Real r_angle) {
+    if constexpr (microkf::is_fixed_point_v<T>) {
+      if (units_.bias_shift_max <= 0) return;
+      const auto& P = filter_.P();
+      const auto r_stored = static_cast<std::int64_t>(k_angle_var_raw_ * r_angle);  // R' raw
+      // At level k (d = k - shift): P'_tb 2^d, P'_b 4^d, b' 2^d; P'_t and R' unchanged.
+      std::int64_t p_tb = P(0, 1).raw(), b = filter_.x()(1).raw();
+      if (p_tb < 0) p_tb = -p_tb;
+      if (b < 0) b = -b;
+      std::int64_t p_b = P(1, 1).raw();
+      const std::int64_t s = std::int64_t{P(0, 0).raw()} + r_stored;  // P'_t + R'
+      // |K'_b| <= 2^gain_shift_ at level k: |P'_tb| 2^d <= 2^gain_shift_ s (both < 2^45).
+      const auto gain_ok = [&](std::int64_t tb, int margin) {
+        return gain_shift_ >= 0 ? (tb << margin) <= (s << gain_shift_)
+                                : (tb << (margin - gain_shift_)) <= s;
+      };
+      int k = bias_shift_;
+      // Coarsen while a bound is broken: the gain, |b'|, P'_b or |F'(0,1)| (level limit).
+      while (k > 0 && (!gain_ok(p_tb, 0) || b > bias_value_max_raw_ || p_b > bias_var_max_raw_ ||
+                       k > coefficient_shift_limit_)) {
+        --k;
+        p_tb >>= 1;
+        p_b >>= 2;
+        b >>= 1;
+      }
+      // Refine while the next level keeps them with a factor 2 (4 for P'_b) to spare.
+      while (k < units_.bias_shift_max && gain_ok(p_tb, 2) && (b << 2) <= bias_value_max_raw_ &&
+             (p_b << 4) <= bias_var_max_raw_ && k + 2 <= coefficient_shift_limit_) {
+        ++k;
+        p_tb <<= 1;
+        p_b <<= 2;
+        b <<= 1;
+      }
+      if (k != bias_shift_) rescale_bias(k);
+    } else {
+      (void)r_angle;
     }
-    // Refine while the next level keeps them with a factor 2 (4 for P'_b) to spare.
-    while (k < units_.bias_shift_max && Real(4) * p_tb <= gain_max * s &&
-           Real(4) * b <= value_max && Real(16) * p_b <= var_max && f >= Real(4) * coef_min) {
+  }
+
+  /// The largest level k at which |F'(0,1)| = dt b_unit 2^-k / A >= bias_coefficient_min
+  /// (formed when dt changes, with F'(0,1) itself; counted up to bias_shift_max + 2, what the
+  /// refinement's margin looks at).
+  void set_coefficient_shift_limit(double dt) {
+    const double min = units_.bias_coefficient_min;
+    const int top = units_.bias_shift_max + 2;
+    double f = dt * bias_unit_ / units_.angle;
+    int k = 0;
+    if (!(min > 0.0)) k = top;
+    while (k < top && f * 0.5 >= min) {
+      f *= 0.5;
       ++k;
-      p_tb *= Real(2);
-      p_b *= Real(4);
-      b *= Real(2);
-      f *= Real(0.5);
     }
-    if (k != bias_shift_) rescale_bias(k);
+    coefficient_shift_limit_ = k;
   }
 
   /// Re-expresses x and P in the bias unit of level k (exact when refining).
@@ -330,11 +370,13 @@ class TiltRunner {
       P(1, 1) = P(1, 1) + P(1, 1);
       pending *= Real(4);
     }
-    for (int i = bias_shift_; i > k; --i) {
-      x(1) = x(1) * T(0.5);
-      P(1, 0) = P(1, 0) * T(0.5);
-      P(1, 1) = P(1, 1) * T(0.25);
-      pending *= Real(0.25);
+    if (k < bias_shift_) {  // one multiply by 2^-d (4^-d), rounded once
+      const int d = bias_shift_ - k;
+      const double half_d = 1.0 / static_cast<double>(1L << d);
+      x(1) = x(1) * T(half_d);
+      P(1, 0) = P(1, 0) * T(half_d);
+      P(1, 1) = P(1, 1) * T(half_d * half_d);
+      pending *= Real(half_d * half_d);
     }
     P(0, 1) = P(1, 0);
     filter_.set_x(x);
@@ -343,12 +385,24 @@ class TiltRunner {
     set_bias_shift(k);
   }
 
-  /// Takes the representable part of an accumulated variance once it reaches min_noise.
+  /// Takes the representable part of an accumulated variance once it reaches min_noise. On
+  /// fixed point that is the whole number of LSB (truncated; the remainder, below 1 LSB, stays
+  /// pending), formed with one Real-to-integer conversion: with the bias unit schedule the bias
+  /// noise is released every step, and a soft-double conversion there would cost the MCU more
+  /// than the rest of the schedule.
   T release(Real& pending) const {
-    if (!(static_cast<double>(pending) >= units_.min_noise)) return T(0);
-    const T q = T(static_cast<double>(pending));
-    pending -= Real(microkf::to_double(q));
-    return q;
+    if (!(pending >= min_noise_)) return T(0);
+    if constexpr (microkf::is_fixed_point_v<T>) {
+      constexpr std::int64_t top = 0x7fffffff;
+      std::int64_t raw = static_cast<std::int64_t>(pending * raw_per_unit_);
+      if (raw > top) raw = top;
+      pending -= Real(static_cast<std::int32_t>(raw)) * unit_per_raw_;
+      return T::from_raw(static_cast<std::int32_t>(raw));
+    } else {
+      const T q = T(static_cast<double>(pending));
+      pending -= Real(microkf::to_double(q));
+      return q;
+    }
   }
 
   Real sigma(int i, double unit) const {
@@ -369,6 +423,12 @@ class TiltRunner {
   T bias_var_floor_ = T(0);
   double bias_unit_ = 1.0;  ///< the start-up bias unit (rad/s); the current one is units_.bias
   int bias_shift_ = 0;
+  int gain_shift_ = -1;                  ///< log2 Units::bias_gain_max
+  Real k_angle_var_raw_ = 0;             ///< c / A^2 in raw words per rad^2
+  Real raw_per_unit_ = 0, unit_per_raw_ = 0, min_noise_ = 0;  ///< release()
+  std::int64_t bias_value_max_raw_ = 0;  ///< Units::bias_value_max, bias_var_max as raw words
+  std::int64_t bias_var_max_raw_ = 0;
+  int coefficient_shift_limit_ = 0;      ///< see set_coefficient_shift_limit()
   Real pending_q_angle_ = 0;
   Real pending_q_bias_ = 0;
   bool initialised_ = false;

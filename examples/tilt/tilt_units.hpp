@@ -56,9 +56,9 @@ struct Units {
   /// Finest bias unit the runner may switch to: bias / 2^bias_shift_max (0: the bias unit is
   /// fixed). See "Bias unit schedule" in tilt_runner.hpp.
   int bias_shift_max = 0;
-  /// Bounds the schedule keeps in stored units: the bias gain |K'_b|, the bias |b'|, its
-  /// variance P'_b, and the smallest |F'(0,1)| = dt b_unit / A (its rounding is a relative error
-  /// of the bias coefficient).
+  /// Bounds the schedule keeps in stored units: the bias gain |K'_b| (a power of two), the bias
+  /// |b'|, its variance P'_b, and the smallest |F'(0,1)| = dt b_unit / A (its rounding is a
+  /// relative error of the bias coefficient).
   double bias_gain_max = 0.5;
   double bias_value_max = 0.375;
   double bias_var_max = 0.0625;
