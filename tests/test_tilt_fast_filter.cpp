@@ -80,8 +80,8 @@ std::vector<Raw> recording_samples() {
 /// 100 s of synthetic motion: in-plane angle swinging by +-60 deg, out-of-plane tilt up to 40 deg
 /// (tan(phi) beyond the 30 deg clip), linear acceleration bursts, a 1.5 deg/s gyro bias, white
 /// noise on every axis (fixed-seed generator).
-std::vector<Raw> synthetic_samples() {
-  std::uint64_t state = 0x9E3779B97F4A7C15u;
+std::vector<Raw> synthetic_samples(int count = 2600, std::uint64_t seed = 0x9E3779B97F4A7C15u) {
+  std::uint64_t state = seed;
   auto uniform = [&state]() {
     state = state * 6364136223846793005u + 1442695040888963407u;
     return static_cast<double>(state >> 11) / 9007199254740992.0;
@@ -92,7 +92,7 @@ std::vector<Raw> synthetic_samples() {
   };
   std::vector<Raw> out;
   const double g = 9.80665;
-  for (int k = 0; k < 2600; ++k) {
+  for (int k = 0; k < count; ++k) {
     const double t = k * kDt;
     const double th = 1.05 * std::sin(0.35 * t) + 0.3 * std::sin(1.9 * t);
     const double dth = 1.05 * 0.35 * std::cos(0.35 * t) + 0.3 * 1.9 * std::cos(1.9 * t);
@@ -272,6 +272,33 @@ TEST_CASE("fast step (q16_16, integer inputs from raw LSB) follows the library E
     CHECK(fast.theta <= lib.theta + 0.0005 / kDeg);
     CHECK(fast.bias <= lib.bias + 0.0002 / kDeg);
   }
+}
+
+TEST_CASE("fast step (q16_16) runs 10^5 synthetic steps (64 min at 26 Hz) without a failed step") {
+  // Long motion with linear-acceleration bursts, out-of-plane tilt beyond the clip and a
+  // gyro bias: every step must succeed (no saturation, P stays positive), and the estimate must
+  // follow the library EKF in double no less closely than the library's own q16_16 EKF does
+  // (plus 0.002 deg, 0.0005 deg/s).
+  const auto samples = synthetic_samples(100000, 0x2545F4914F6CDD1Du);
+  const tilt::TiltParams p{};
+  const auto config = tilt::make_fast_tilt_config<q16>(p, kDt);
+  tilt::FastTiltFilter<q16> fast(config);
+  tilt::TiltRunner<tilt::FilterKind::ekf, double, double> reference(p, kDt);
+  tilt::TiltRunner<tilt::FilterKind::ekf, q16, double> generic(p, kDt);
+  Difference d, lib;
+  int failed = 0;
+  for (const Raw& r : samples) {
+    if (fast.step(raw_converter().convert(r.gyro, r.accel)) != microkf::Status::ok) ++failed;
+    REQUIRE(reference.step(si<double>(r), kDt) == microkf::Status::ok);
+    REQUIRE(generic.step(si<double>(r), kDt) == microkf::Status::ok);
+    d.add(state_of(fast), state_of_runner(reference));
+    lib.add(state_of_runner(generic), state_of_runner(reference));
+  }
+  INFO("fast q16_16 - double: " << d.theta * kDeg << " deg, " << d.bias * kDeg
+       << " deg/s; generic q16_16 - double: " << lib.theta * kDeg << " deg, " << lib.bias * kDeg << " deg/s");
+  CHECK(failed == 0);
+  CHECK(d.theta <= lib.theta + 0.002 / kDeg);
+  CHECK(d.bias <= lib.bias + 0.0005 / kDeg);
 }
 
 TEST_CASE("integer input conversion equals equations (1)-(3) in double") {
