@@ -66,6 +66,7 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 namespace tilt {
 
@@ -80,6 +81,14 @@ inline const char* to_string(FilterKind k) {
   }
   return "?";
 }
+
+/// Whether T is a fixed-point word with raw() and frac_bits (microkf::Fixed; not a wrapper such
+/// as Counted<Fixed>): the bias unit schedule and the noise release work on its raw words.
+template <class T, class = void>
+struct HasRawWord : std::false_type {};
+template <class T>
+struct HasRawWord<T, std::void_t<decltype(std::declval<const T&>().raw()), decltype(T::frac_bits)>>
+    : std::true_type {};
 
 /// The library filter each kind runs on.
 template <FilterKind K, class T>
@@ -137,7 +146,7 @@ class TiltRunner {
     k_accel_var_ = Real(c * g * g / (G * G));
     const double cap = params.max_angle_state_sigma / A;
     angle_var_cap_ = T(c * cap * cap);
-    if constexpr (microkf::is_fixed_point_v<T>) {
+    if constexpr (HasRawWord<T>::value) {
       const double lsb = 1.0 / static_cast<double>(std::int64_t{1} << T::frac_bits);
       bias_value_max_raw_ = static_cast<std::int64_t>(units_.bias_value_max / lsb);
       bias_var_max_raw_ = static_cast<std::int64_t>(units_.bias_var_max / lsb);
@@ -304,7 +313,7 @@ class TiltRunner {
   /// bias_shift_max = 0); the comparisons are on raw words, R' = c r / A^2 enters as one
   /// Real-to-integer conversion (no soft double on the MCU).
   void schedule_bias_unit(Real r_angle) {
-    if constexpr (microkf::is_fixed_point_v<T>) {
+    if constexpr (HasRawWord<T>::value) {
       if (units_.bias_shift_max <= 0) return;
       const auto& P = filter_.P();
       const auto r_stored = static_cast<std::int64_t>(k_angle_var_raw_ * r_angle);  // R' raw
@@ -392,7 +401,7 @@ class TiltRunner {
   /// than the rest of the schedule.
   T release(Real& pending) const {
     if (!(pending >= min_noise_)) return T(0);
-    if constexpr (microkf::is_fixed_point_v<T>) {
+    if constexpr (HasRawWord<T>::value) {
       constexpr std::int64_t top = 0x7fffffff;
       std::int64_t raw = static_cast<std::int64_t>(pending * raw_per_unit_);
       if (raw > top) raw = top;
