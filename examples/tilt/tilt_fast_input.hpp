@@ -9,7 +9,7 @@
 //        tan(phi) (gyr_y sin theta + gyr_z cos theta) = a_x (gyr_y a_y + gyr_z a_z) / |a_yz|^2 (1')
 //        (dt |omega_perp| e)^2 = (dt e)^2 (gyr_y^2 + gyr_z^2)                                  (2')
 //        r |a_yz|^2 = sigma_a^2 + (motion_gain d g)^2, compared with the cap before dividing   (3')
-//    Two square roots (|a_yz| and |a|), three divides (four or five when tan(phi) is clipped).
+//    Two square roots (|a_yz| and |a|), four divides (five when tan(phi) is clipped).
 //    All constants are formed in double by the constexpr constructor, so a constexpr
 //    converter puts only integers into the firmware.
 //
