@@ -159,6 +159,10 @@ class TiltRunner {
       unit_per_raw_ = Real(lsb);
     }
     min_noise_ = Real(units_.min_noise);
+    const double kb = params.bias_random_walk / bias_unit_;
+    k_bias_var_rate_0_ = Real(c * kb * kb);
+    const double floor = params.min_bias_sigma / bias_unit_;
+    bias_var_floor_0_ = T(c * floor * floor);
     set_bias_shift(0);
   }
 
@@ -295,18 +299,38 @@ class TiltRunner {
   }
 
   /// Uses the bias unit bias_unit_ / 2^k: the model's F'(0,1) (at the next predict), the bias
-  /// process noise rate c (K / unit)^2 and the bias variance floor follow it.
+  /// process noise rate c (K / unit)^2 and the bias variance floor follow it, scaled from their
+  /// start-up values by powers of two (exact; no conversion to T).
   void set_bias_shift(int k) {
     bias_shift_ = k;
-    units_.bias = bias_unit_ / static_cast<double>(1L << k);
-    const double c = units_.cov_scale;
-    const double kb = params_.bias_random_walk / units_.bias;
-    k_bias_var_rate_ = Real(c * kb * kb);
-    const double floor = params_.min_bias_sigma / units_.bias;
-    bias_var_floor_ = T(c * floor * floor);
+    double unit = bias_unit_;
+    Real rate = k_bias_var_rate_0_;
+    T floor = bias_var_floor_0_;
+    for (int i = 0; i < k; ++i) {
+      unit *= 0.5;
+      rate *= Real(4);
+      floor = floor + floor;
+      floor = floor + floor;
+    }
+    units_.bias = unit;
+    k_bias_var_rate_ = rate;
+    bias_var_floor_ = floor;
     last_dt_ = Real(0);  // F'(0,1) = -dt unit / A: recomputed at the next predict
   }
 
+  /// v 2^-d, rounded once to nearest with ties away from zero (as the fixed-point multiply).
+  static T scale_down(const T& v, int d) {
+    if constexpr (HasRawWord<T>::value) {
+      const std::int64_t r = v.raw();
+      std::int64_t m = r < 0 ? -r : r;
+      m = (m + (std::int64_t{1} << (d - 1))) >> d;
+      return T::from_raw(static_cast<std::int32_t>(r < 0 ? -m : m));
+    } else {
+      T out = v;
+      for (int i = 0; i < d; ++i) out = out * T(0.5);  // exact on IEEE types
+      return out;
+    }
+  }
 
   /// The bias unit schedule of the header comment, on the predicted P and this step's
   /// accelerometer angle variance r (rad^2). Fixed point only (IEEE types keep their unit:
@@ -379,13 +403,12 @@ class TiltRunner {
       P(1, 1) = P(1, 1) + P(1, 1);
       pending *= Real(4);
     }
-    if (k < bias_shift_) {  // one multiply by 2^-d (4^-d), rounded once
+    if (k < bias_shift_) {  // by 2^-d (4^-d), rounded once
       const int d = bias_shift_ - k;
-      const double half_d = 1.0 / static_cast<double>(1L << d);
-      x(1) = x(1) * T(half_d);
-      P(1, 0) = P(1, 0) * T(half_d);
-      P(1, 1) = P(1, 1) * T(half_d * half_d);
-      pending *= Real(half_d * half_d);
+      x(1) = scale_down(x(1), d);
+      P(1, 0) = scale_down(P(1, 0), d);
+      P(1, 1) = scale_down(P(1, 1), 2 * d);
+      for (int i = 0; i < d; ++i) pending *= Real(0.25);
     }
     P(0, 1) = P(1, 0);
     filter_.set_x(x);
@@ -431,6 +454,8 @@ class TiltRunner {
   T angle_var_cap_ = T(0);
   T bias_var_floor_ = T(0);
   double bias_unit_ = 1.0;  ///< the start-up bias unit (rad/s); the current one is units_.bias
+  Real k_bias_var_rate_0_ = 0;   ///< k_bias_var_rate_ in the start-up unit
+  T bias_var_floor_0_ = T(0);    ///< bias_var_floor_ in the start-up unit
   int bias_shift_ = 0;
   int gain_shift_ = -1;                  ///< log2 Units::bias_gain_max
   Real k_angle_var_raw_ = 0;             ///< c / A^2 in raw words per rad^2
