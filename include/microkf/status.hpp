@@ -10,7 +10,8 @@ namespace microkf {
 enum class Status : std::uint8_t {
   ok = 0,                 ///< the step was applied
   rejected_by_gate,       ///< the innovation failed the chi-square (Mahalanobis) gate
-  not_positive_definite,  ///< S (or P, for a square root) could not be factorised
+  not_positive_definite,  ///< S (or P, for sigma points) could not be factorised, or the step
+                          ///< would store a negative variance on P's diagonal
   saturated,              ///< a fixed-point result saturated during the step
   invalid_input,          ///< NaN/Inf in an input, dt <= 0, or an argument outside its domain
 };
