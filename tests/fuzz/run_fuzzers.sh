@@ -20,11 +20,20 @@ seconds=${2:-60}
 source_dir=$(cd "$(dirname "$0")/../.." && pwd)
 harnesses="fuzz_kf fuzz_ekf fuzz_ukf fuzz_hybrid fuzz_steady_state"
 
-# No build type: Eigen's own assertions stay on; the harness flags set -O1 -g.
+# A configured build directory is reused as it is (the sanitize preset's, for one, builds the
+# harnesses); otherwise it is configured here. No build type: Eigen's own assertions stay on;
+# the harness flags set -O1 -g.
 mkdir -p "$build"
-cmake -S "$source_dir" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE= \
-  -DMICROKF_BUILD_FUZZERS=ON -DMICROKF_BUILD_EXAMPLES=OFF -DMICROKF_BUILD_BENCHMARKS=OFF \
-  -DMICROKF_WARNINGS_AS_ERRORS=ON > "$build/fuzz-configure.log" 2>&1 || { cat "$build/fuzz-configure.log"; exit 1; }
+if [ -f "$build/CMakeCache.txt" ]; then
+  grep -Eq '^MICROKF_BUILD_FUZZERS:[A-Z]+=(ON|TRUE|1)$' "$build/CMakeCache.txt" || {
+    echo "$build is configured without MICROKF_BUILD_FUZZERS=ON" >&2
+    exit 2
+  }
+else
+  cmake -S "$source_dir" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE= \
+    -DMICROKF_BUILD_FUZZERS=ON -DMICROKF_BUILD_EXAMPLES=OFF -DMICROKF_BUILD_BENCHMARKS=OFF \
+    -DMICROKF_WARNINGS_AS_ERRORS=ON > "$build/fuzz-configure.log" 2>&1 || { cat "$build/fuzz-configure.log"; exit 1; }
+fi
 # shellcheck disable=SC2086
 cmake --build "$build" --target $harnesses -j2 || exit 1
 
