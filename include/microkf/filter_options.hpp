@@ -11,8 +11,10 @@ namespace microkf {
 /// How the posterior covariance is formed from the prior P, the gain K and R.
 enum class CovarianceForm : std::uint8_t {
   /// P+ = (I - K H) P (I - K H)^T + K R K^T (Bucy & Joseph; Simon, "Optimal State Estimation",
-  /// eq. 5.19). Stays positive semi-definite for any K, so round-off in K (and fixed-point
-  /// truncation) cannot make P indefinite. Default.
+  /// eq. 5.19). Positive semi-definite for any K in exact arithmetic, so an error in K does not
+  /// make P indefinite. The filters evaluate its algebraic expansion P + W K^T - K U^T, whose
+  /// subtraction can still cancel when R << H P H^T: a step that would store a negative
+  /// variance returns Status::not_positive_definite instead. Default.
   joseph,
   /// P+ = (I - K H) P (Simon eq. 5.19, the "short" form). Cheaper; exact only for the optimal
   /// gain, and round-off can make P lose symmetry and definiteness.
