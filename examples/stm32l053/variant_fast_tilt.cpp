@@ -13,6 +13,7 @@
 
 #include "fast_tilt_variant.hpp"
 #include "filter_port.hpp"
+#include "state_words.hpp"
 #include "tilt/tilt_fast_input.hpp"
 
 namespace {
@@ -64,20 +65,7 @@ constexpr float f_rad_s_per_lsb = static_cast<float>(rad_s_per_lsb);
 constexpr float f_m_s2_per_lsb = static_cast<float>(m_s2_per_lsb);
 constexpr float mdeg_per_rad = static_cast<float>(180000.0 / pi);
 
-[[maybe_unused]] std::uint32_t bits(float v) {
-  std::uint32_t w;
-  std::memcpy(&w, &v, sizeof w);
-  return w;
-}
-[[maybe_unused]] std::uint32_t bits(double v) {
-  std::uint64_t w;
-  std::memcpy(&w, &v, sizeof w);
-  return static_cast<std::uint32_t>(w) ^ static_cast<std::uint32_t>(w >> 32);
-}
-template <int I, int F>
-std::uint32_t bits(microkf::Fixed<I, F> v) {
-  return static_cast<std::uint32_t>(v.raw());
-}
+using microkf_fw::state_word;
 
 
 // Templates, so that only the branch of the variant's scalar is instantiated.
@@ -130,11 +118,11 @@ extern "C" void microkf_fw_read(MicrokfFwEstimate* out) {
 }
 
 extern "C" std::uint32_t microkf_fw_state_words(std::uint32_t* out) {
-  out[0] = bits(filter->angle());
-  out[1] = bits(filter->bias());
-  out[2] = bits(filter->p00());
-  out[3] = bits(filter->p01());
-  out[4] = bits(filter->p01());
-  out[5] = bits(filter->p11());
+  out[0] = state_word(filter->angle());
+  out[1] = state_word(filter->bias());
+  out[2] = state_word(filter->p00());
+  out[3] = state_word(filter->p01());
+  out[4] = state_word(filter->p01());
+  out[5] = state_word(filter->p11());
   return 6;
 }

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "filter_port.hpp"
+#include "state_words.hpp"
 #include "tilt/tilt_runner.hpp"
 #include "tilt/tilt_units_fixed.hpp"
 
@@ -50,20 +51,7 @@ Runner* runner = nullptr;
 tilt::StepInput<Real> input{};
 microkf::Status last_status = microkf::Status::ok;
 
-[[maybe_unused]] std::uint32_t bits(float v) {
-  std::uint32_t w;
-  std::memcpy(&w, &v, sizeof w);
-  return w;
-}
-[[maybe_unused]] std::uint32_t bits(double v) {  // low and high word of a double do not fit one slot: fold
-  std::uint64_t w;
-  std::memcpy(&w, &v, sizeof w);
-  return static_cast<std::uint32_t>(w) ^ static_cast<std::uint32_t>(w >> 32);
-}
-template <int I, int F>
-std::uint32_t bits(microkf::Fixed<I, F> v) {
-  return static_cast<std::uint32_t>(v.raw());
-}
+using microkf_fw::state_word;
 
 }  // namespace
 
@@ -96,11 +84,11 @@ extern "C" void microkf_fw_read(MicrokfFwEstimate* out) {
 extern "C" std::uint32_t microkf_fw_state_words(std::uint32_t* out) {
   const auto& x = runner->filter().x();
   const auto& P = runner->filter().P();
-  out[0] = bits(x(0));
-  out[1] = bits(x(1));
-  out[2] = bits(P(0, 0));
-  out[3] = bits(P(0, 1));
-  out[4] = bits(P(1, 0));
-  out[5] = bits(P(1, 1));
+  out[0] = state_word(x(0));
+  out[1] = state_word(x(1));
+  out[2] = state_word(P(0, 0));
+  out[3] = state_word(P(0, 1));
+  out[4] = state_word(P(1, 0));
+  out[5] = state_word(P(1, 1));
   return 6;
 }
