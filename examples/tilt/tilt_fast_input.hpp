@@ -177,8 +177,9 @@ class FastTiltRawInput {
     } else if (has_limit_) {
       clipped = T(1);  // x axis vertical: the in-plane angle is undefined; distrust the model
     }
-    // u = (gyr_x - t) dt / A per LSB, from 16 + 32 fraction bits, rounded to nearest.
-    const std::int64_t rate_q16 = (std::int64_t{gx} << 16) - t;
+    // u = (gyr_x - t) dt / A per LSB, from 16 + 32 fraction bits, rounded to nearest. gyr_x is
+    // scaled by a product: a left shift of a negative value is undefined before C++20.
+    const std::int64_t rate_q16 = std::int64_t{gx} * 65536 - t;
     const auto rate_m = static_cast<std::uint32_t>(rate_q16 < 0 ? -rate_q16 : rate_q16);
     const std::uint64_t u_m = (d::umul32_wide(rate_m, angle_per_lsb_q32_) + (std::uint64_t{1} << 31)) >> 32;
     const T u = T::make(d::saturate_signed_magnitude(u_m, rate_q16 < 0));
