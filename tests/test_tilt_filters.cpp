@@ -92,6 +92,29 @@ double rms_difference(const std::vector<double>& a, const std::vector<double>& b
   for (std::size_t i = 0; i < n; ++i) s += std::pow(tilt::wrap_deg(a[i] - b[i]), 2);
   return std::sqrt(s / static_cast<double>(n));
 }
+
+/// A synthetic IMU held still at angle theta (rad) with a constant gyro bias (rad/s), with white
+/// noise as measured at rest on the recording (gyro 0.0017 rad/s, accelerometer 0.046 m/s^2 per
+/// sample at 285.7 Hz). The braced sample is evaluated left to right: gyro, then y, then z.
+struct StillImu {
+  StillImu(double theta_rad, double bias_rad_s, unsigned seed)
+      : theta(theta_rad), bias(bias_rad_s), rng(seed) {}
+  /// Filter parameters for this sensor (its noise, g = 9.81).
+  static tilt::TiltParams params() {
+    tilt::TiltParams p;
+    p.gravity = 9.81;
+    p.gyro_noise_density = 0.0017 * std::sqrt(0.0035);
+    p.accel_noise = 0.046;
+    return p;
+  }
+  tilt::ImuSample<double> next() {
+    return {bias + gyro(rng), 0, 0, 0, 9.81 * std::sin(theta) + accel(rng),
+            9.81 * std::cos(theta) + accel(rng)};
+  }
+  double theta, bias;
+  std::mt19937 rng;
+  std::normal_distribution<double> gyro{0.0, 0.0017}, accel{0.0, 0.046};
+};
 } // namespace
 
 TEST_CASE("tilt KF on the library equals a hand-written 2-state KF (double, real data)") {
@@ -137,18 +160,13 @@ TEST_CASE("UKF and hybrid agree (the process model is linear) and are close to t
 TEMPLATE_TEST_CASE("a constant gyro bias is found from a still start (synthetic)", "", double, float,
                    microkf::q16_16, microkf::q1_31) {
   // Still at 20 deg with a 2.5 deg/s gyro bias, white noise as in the recording.
-  tilt::TiltParams p;
-  p.gravity = 9.81;
-  p.gyro_noise_density = 0.0017 * std::sqrt(0.0035);
-  p.accel_noise = 0.046;
-  std::mt19937 rng(5);
-  std::normal_distribution<double> gn(0.0, 0.0017), an(0.0, 0.046);
+  const tilt::TiltParams p = StillImu::params();
   const double theta = 20.0 / kDeg, bias = 2.5 / kDeg;
+  StillImu imu(theta, bias, 5);
   tilt::TiltRunner<FilterKind::ekf, TestType> runner(p, 0.0035);
   double last_far = 0;
   for (int i = 0; i < 285 * 10; ++i) {
-    const tilt::ImuSample<double> s{bias + gn(rng), 0, 0, 0, 9.81 * std::sin(theta) + an(rng),
-                                    9.81 * std::cos(theta) + an(rng)};
+    const tilt::ImuSample<double> s = imu.next();
     REQUIRE(runner.step(s, 0.0035) == microkf::Status::ok);
     if (std::fabs(runner.bias() - bias) * kDeg > 0.1) last_far = 0.0035 * i;
   }
@@ -252,21 +270,16 @@ TEMPLATE_TEST_CASE("q1_31 bias unit follows the bias gain and value bounds (synt
   // holds 0.5 deg/s at b' = 0.044 but 4 deg/s only at 0.36 > 1/4 (condition (ii)): there the
   // schedule must stop one level coarser.
   const double bias_deg = TestType::value == 0 ? 0.5 : 4.0;
-  tilt::TiltParams p;
-  p.gravity = 9.81;
-  p.gyro_noise_density = 0.0017 * std::sqrt(0.0035);
-  p.accel_noise = 0.046;
-  std::mt19937 rng(11);
-  std::normal_distribution<double> gn(0.0, 0.0017), an(0.0, 0.046);
+  const tilt::TiltParams p = StillImu::params();
   const double theta = -30.0 / kDeg, bias = bias_deg / kDeg;
+  StillImu imu(theta, bias, 11);
   tilt::TiltRunner<FilterKind::hybrid, microkf::q1_31> runner(p, 0.0035);
   tilt::TiltRunner<FilterKind::hybrid, double> reference(p, 0.0035);
   int max_shift = 0;
   double worst = 0, sum2 = 0;
   int n = 0;
   for (int i = 0; i < 285 * 20; ++i) {
-    const tilt::ImuSample<double> s{bias + gn(rng), 0, 0, 0, 9.81 * std::sin(theta) + an(rng),
-                                    9.81 * std::cos(theta) + an(rng)};
+    const tilt::ImuSample<double> s = imu.next();
     REQUIRE(runner.step(s, 0.0035) == microkf::Status::ok);
     REQUIRE(reference.step(s, 0.0035) == microkf::Status::ok);
     max_shift = std::max(max_shift, runner.bias_unit_shift());
