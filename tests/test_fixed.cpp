@@ -99,7 +99,7 @@ TEMPLATE_TEST_CASE("Fixed add and subtract are exact or saturate exactly at the 
 TEMPLATE_TEST_CASE("Fixed negation and abs saturate only for the lowest value", "[fixed]",
                    microkf::q16_16, microkf::q1_31) {
   using T = TestType;
-  long wrong = 0;
+  long wrong = 0, checked = 0;
   for_operand_pairs(T::frac_bits, 2, [&](std::int32_t a, std::int32_t) {
     T n, m;
     const bool flag_n = raised_by([&] { n = -T::from_raw(a); });
@@ -107,9 +107,11 @@ TEMPLATE_TEST_CASE("Fixed negation and abs saturate only for the lowest value", 
     const bool lowest = a == INT32_MIN;
     const std::int64_t neg = lowest ? INT32_MAX : -std::int64_t{a};
     const std::int64_t mag = lowest ? INT32_MAX : (a < 0 ? -std::int64_t{a} : a);
+    ++checked;
     if (n.raw() != neg || m.raw() != mag || flag_n != lowest || flag_m != lowest) ++wrong;
   });
   CHECK(wrong == 0);
+  CHECK(checked >= random_pairs);
 }
 
 TEMPLATE_TEST_CASE("Fixed multiply rounds to nearest (0.5 ulp, ties away from zero)", "[fixed]",
@@ -155,6 +157,7 @@ TEMPLATE_TEST_CASE("Fixed multiply rounds to nearest (0.5 ulp, ties away from ze
   CHECK(t.wrong_flag == 0);
   CHECK(path_mismatch == 0);
   CHECK(t.max_error_ulp <= 0.5);
+  CHECK(t.checked >= random_pairs);
   // q1_31 products stay in (-1, 1] in magnitude: only (-1) * (-1) = +1 saturates.
   CHECK(t.saturated >= (F == 31 ? 1 : 1000));
   CHECK(ties > 0);
@@ -225,6 +228,75 @@ TEMPLATE_TEST_CASE("Fixed divide is correctly rounded; division by zero saturate
   CHECK(path_mismatch == 0);
   CHECK(t.max_error_ulp <= 0.5);
   CHECK(t.saturated > 1000);
+  CHECK(t.checked >= random_pairs);
+}
+
+TEMPLATE_TEST_CASE("Fixed multiply and divide saturate exactly at the bounds", "[fixed]",
+                   microkf::q16_16, microkf::q1_31) {
+  // For each dividend/factor a, the partner word at which the result starts to saturate,
+  // computed exactly in integers: at it the result is the bound and the flag is up, one word
+  // inside it the result is in range and the flag stays down. Both signs of the result.
+  using T = TestType;
+  constexpr int F = T::frac_bits;
+  constexpr std::uint64_t half = std::uint64_t{1} << (F - 1);
+  // Product magnitudes (units of 2^-2F) from which the rounded product saturates.
+  constexpr std::uint64_t mul_positive = (std::uint64_t{INT32_MAX} << F) + half;
+  constexpr std::uint64_t mul_negative = (std::uint64_t{1} << (31 + F)) + half;
+  constexpr std::uint64_t max_magnitude[2] = {0x7FFFFFFFu, 0x80000000u};  // b > 0, b < 0
+  long mul_edges = 0, div_edges = 0, wrong = 0;
+  auto word = [](std::uint64_t magnitude, bool negative) {
+    return static_cast<std::int32_t>(negative ? 0u - static_cast<std::uint32_t>(magnitude)
+                                              : static_cast<std::uint32_t>(magnitude));
+  };
+  // Checks that (a, b_in) does not saturate and (a, b_out) does, for op in {*, /}.
+  auto check_pair = [&](bool divide, std::int32_t a, std::int32_t b_in, std::int32_t b_out,
+                        bool negative) {
+    const T bound = negative ? T::lowest() : T::max();
+    T in, out;
+    const bool flag_in = raised_by([&] {
+      in = divide ? T::from_raw(a) / T::from_raw(b_in) : T::from_raw(a) * T::from_raw(b_in);
+    });
+    const bool flag_out = raised_by([&] {
+      out = divide ? T::from_raw(a) / T::from_raw(b_out) : T::from_raw(a) * T::from_raw(b_out);
+    });
+    if (flag_in || !flag_out || out != bound) ++wrong;
+  };
+  auto edges_of = [&](std::int32_t a) {
+    if (a == 0) return;
+    const std::uint64_t ma = microkf::detail::magnitude32(a);
+    for (int b_negative = 0; b_negative < 2; ++b_negative) {
+      const bool negative = (a < 0) != (b_negative != 0);
+      const std::uint64_t b_max = max_magnitude[b_negative];
+      // Multiply: the smallest |b| with |a b| >= threshold saturates, |b| - 1 does not.
+      const std::uint64_t threshold = negative ? mul_negative : mul_positive;
+      const std::uint64_t m = (threshold + ma - 1) / ma;
+      if (m >= 2 && m <= b_max) {
+        ++mul_edges;
+        check_pair(false, a, word(m - 1, b_negative), word(m, b_negative), negative);
+      }
+      // Divide: Q = |a| 2^F / |b| saturates when 2 |a| 2^F >= (2^32 -+ 1) |b| (see above), so the
+      // largest saturating |b| is d, and d + 1 does not saturate.
+      const std::uint64_t num2 = ma << (F + 1);
+      const std::uint64_t d = num2 / (negative ? (std::uint64_t{1} << 32) + 1 : (std::uint64_t{1} << 32) - 1);
+      if (d >= 1 && d + 1 <= b_max) {
+        ++div_edges;
+        check_pair(true, a, word(d + 1, b_negative), word(d, b_negative), negative);
+      }
+    }
+  };
+  for (std::int32_t a : boundary_raws(F)) edges_of(a);
+  SplitMix64 rng(10);
+  for (int i = 0; i < random_pairs; ++i) edges_of(rng.raw());
+  WARN((F == 16 ? "q16_16" : "q1_31") << ": " << mul_edges << " multiply and " << div_edges
+                                      << " divide saturation edges");
+  CHECK(wrong == 0);
+  CHECK(div_edges >= random_pairs);
+  // q1_31 products reach the range only at (-1) * (-1): that edge is checked directly.
+  CHECK(mul_edges >= (F == 31 ? 0 : random_pairs));
+  if (F == 31) {
+    CHECK(!raised_by([] { CHECK(T::lowest() * (T::lowest() + T::epsilon()) == T::max()); }));
+    CHECK(raised_by([] { CHECK(T::lowest() * T::lowest() == T::max()); }));
+  }
 }
 
 TEMPLATE_TEST_CASE("Fixed reciprocal is a correctly rounded 1 / x", "[fixed]", microkf::q16_16,
@@ -266,6 +338,7 @@ TEMPLATE_TEST_CASE("Fixed reciprocal is a correctly rounded 1 / x", "[fixed]", m
   CHECK(t.wrong_flag == 0);
   CHECK(path_mismatch == 0);
   CHECK(t.max_error_ulp <= 0.5);
+  CHECK(t.checked >= random_pairs);
   // q1_31: only -1 has a reciprocal in range.
   if (F == 31) {
     CHECK(!raised_by([&] { CHECK(reciprocal(T::lowest()) == T::lowest()); }));
@@ -278,7 +351,8 @@ TEMPLATE_TEST_CASE("Fixed sqrt is correctly rounded; a negative argument gives 0
   constexpr int F = T::frac_bits;
   Tally t;
   double max_vs_double = 0;
-  for_operand_pairs(F, 7, [&](std::int32_t a, std::int32_t) {
+  long rooted = 0;  // non-negative operands, whose rounding is checked
+  auto check = [&](std::int32_t a) {
     T r;
     const bool flag = raised_by([&] { r = sqrt(T::from_raw(a)); });
     ++t.checked;
@@ -288,6 +362,7 @@ TEMPLATE_TEST_CASE("Fixed sqrt is correctly rounded; a negative argument gives 0
       return;
     }
     if (flag) ++t.wrong_flag;
+    ++rooted;
     const std::uint64_t n = static_cast<std::uint64_t>(a) << F;
     const std::uint64_t root = static_cast<std::uint64_t>(r.raw());
     // (root - 1/2)^2 < n <= (root + 1/2)^2, in integers: root^2 - root < n <= root^2 + root.
@@ -295,12 +370,19 @@ TEMPLATE_TEST_CASE("Fixed sqrt is correctly rounded; a negative argument gives 0
     const long double exact = std::sqrt(static_cast<long double>(n));
     const double e = static_cast<double>(static_cast<long double>(root) - exact);
     max_vs_double = std::fabs(e) > max_vs_double ? std::fabs(e) : max_vs_double;
+  };
+  for_operand_pairs(F, 7, [&](std::int32_t a, std::int32_t) {
+    check(a);
+    // Half the random words are negative, which only tests the flag: their magnitudes are
+    // rooted too, so that at least 10^6 operands test the rounding.
+    if (a < 0 && a != INT32_MIN) check(-a);
   });
   WARN("sqrt " << (F == 16 ? "q16_16" : "q1_31") << ": max error " << max_vs_double << " ulp over "
-               << t.checked << " operands");
+               << rooted << " non-negative operands (" << t.checked << " in all)");
   CHECK(t.wrong_value == 0);
   CHECK(t.wrong_flag == 0);
   CHECK(max_vs_double <= 0.5);
+  CHECK(rooted >= random_pairs);
 }
 
 TEMPLATE_TEST_CASE("Fixed construction from double rounds to nearest and saturates at the bounds",
