@@ -88,6 +88,8 @@ TEMPLATE_TEST_CASE("Fixed sin and cos stay within the documented bound over the 
   CHECK(es.ulp <= bound_ulp<T>());
   CHECK(ec.ulp <= bound_ulp<T>());
   CHECK(es.flags == 0);
+  CHECK(es.count >= random_operands);
+  CHECK(ec.count == es.count);
   if (!pi_scaled<T>) {
     CHECK(es.ulp * ulp <= 1e-4);
     CHECK(ec.ulp * ulp <= 1e-4);
@@ -129,6 +131,7 @@ TEMPLATE_TEST_CASE("Fixed atan2 stays within the documented bound over the whole
                  << e.count << " pairs");
   CHECK(e.ulp <= bound_ulp<T>());
   CHECK(e.flags == 0);
+  CHECK(e.count >= random_operands);
   if (!pi_scaled<T>) CHECK(e.ulp * ulp <= 1e-4);
   // Conventions: atan2(0, 0) = 0; the axes.
   CHECK(atan2(T(0), T(0)).raw() == 0);
