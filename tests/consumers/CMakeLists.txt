@@ -11,5 +11,6 @@ foreach(mode find_package add_subdirectory plain_include)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${mode}
       -DCXX=${CMAKE_CXX_COMPILER}
       -DEIGEN_INCLUDE_DIR=${MICROKF_EIGEN_INCLUDE_DIR}
+      -DVERSION=${PROJECT_VERSION}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 endforeach()

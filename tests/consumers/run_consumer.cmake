@@ -4,7 +4,8 @@
 #   MODE=add_subdirectory  build a consumer project that add_subdirectory()s the source tree
 #   MODE=plain_include     compile a firmware-style source with only -I include (and Eigen),
 #                          -fno-exceptions -fno-rtti, as a Makefile-based firmware would
-# Inputs: MODE, SOURCE_DIR, BUILD_DIR (microkf's build tree), WORK_DIR, CXX, EIGEN_INCLUDE_DIR.
+# Inputs: MODE, SOURCE_DIR, BUILD_DIR (microkf's build tree), WORK_DIR, CXX, EIGEN_INCLUDE_DIR,
+# VERSION (the project's).
 cmake_minimum_required(VERSION 3.16)
 
 function(run)
@@ -30,29 +31,53 @@ if(MODE STREQUAL "find_package")
     endif()
   endforeach()
   run(${CMAKE_COMMAND} -S "${consumers}/find_package" -B "${WORK_DIR}/build"
-      -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX})
+      -DCMAKE_PREFIX_PATH=${prefix} -DMICROKF_EXPECTED_PREFIX=${prefix} -DCMAKE_CXX_COMPILER=${CXX})
   run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
   run("${WORK_DIR}/build/consumer")
   # pkg-config users get the include path and the C++17 flag.
+  # pkg-config is one of the host dependencies (.ci/install-deps): its absence is a failure.
   find_program(PKG_CONFIG pkg-config)
-  if(PKG_CONFIG)
-    set(ENV{PKG_CONFIG_PATH} "${prefix}/share/pkgconfig")
-    run(${PKG_CONFIG} --cflags microkf)
-    string(STRIP "${last_output}" pc_cflags)
-    separate_arguments(pc_cflags UNIX_COMMAND "${pc_cflags}")
-    run(${CXX} ${pc_cflags} "${consumers}/consumer_main.cpp" -o "${WORK_DIR}/pkg_config_consumer")
-    run("${WORK_DIR}/pkg_config_consumer")
+  if(NOT PKG_CONFIG)
+    message(FATAL_ERROR "pkg-config not found (bash .ci/install-deps host installs it)")
   endif()
+  set(ENV{PKG_CONFIG_PATH} "${prefix}/share/pkgconfig")
+  run(${PKG_CONFIG} --modversion microkf)
+  string(STRIP "${last_output}" pc_version)
+  if(NOT pc_version STREQUAL "${VERSION}")
+    message(FATAL_ERROR "microkf.pc says version '${pc_version}', the project is ${VERSION}")
+  endif()
+  run(${PKG_CONFIG} --cflags microkf)
+  string(STRIP "${last_output}" pc_cflags)
+  separate_arguments(pc_cflags UNIX_COMMAND "${pc_cflags}")
+  run(${CXX} ${pc_cflags} "${consumers}/consumer_main.cpp" -o "${WORK_DIR}/pkg_config_consumer")
+  run("${WORK_DIR}/pkg_config_consumer")
 elseif(MODE STREQUAL "add_subdirectory")
   run(${CMAKE_COMMAND} -S "${consumers}/add_subdirectory" -B "${WORK_DIR}/build"
       -DMICROKF_SOURCE_DIR=${SOURCE_DIR} -DCMAKE_CXX_COMPILER=${CXX})
   run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
   run("${WORK_DIR}/build/consumer")
 elseif(MODE STREQUAL "plain_include")
-  run(${CXX} -std=c++17 -O2 -Wall -Wextra -Werror -fno-exceptions -fno-rtti
-      -I "${SOURCE_DIR}/include" -isystem "${EIGEN_INCLUDE_DIR}"
-      "${consumers}/plain_include/firmware_main.cpp" -o "${WORK_DIR}/firmware_main")
+  set(firmware_flags -std=c++17 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -fno-exceptions
+      -fno-rtti -DNDEBUG -DEIGEN_NO_MALLOC -DEIGEN_DONT_VECTORIZE
+      -I "${SOURCE_DIR}/include" -isystem "${EIGEN_INCLUDE_DIR}")
+  set(firmware_source "${consumers}/plain_include/firmware_main.cpp")
+  run(${CXX} ${firmware_flags} "${firmware_source}" -o "${WORK_DIR}/firmware_main")
   run("${WORK_DIR}/firmware_main")
+  # The same source for the Cortex-M0+ (the README's recommended flags): compile only, since
+  # linking needs a board's start-up code; the object must not refer to the heap or to the
+  # exception runtime. The cross compiler is optional for the host suite.
+  find_program(ARM_GXX arm-none-eabi-g++)
+  find_program(ARM_NM arm-none-eabi-nm)
+  if(ARM_GXX AND ARM_NM)
+    run(${ARM_GXX} -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft ${firmware_flags}
+        -c "${firmware_source}" -o "${WORK_DIR}/firmware_main_m0plus.o")
+    # The firmware build's own symbol check (the same forbidden list), run on the object.
+    run(${CMAKE_COMMAND} -DMICROKF_NM=${ARM_NM} -DMICROKF_ELF=${WORK_DIR}/firmware_main_m0plus.o
+        -P "${SOURCE_DIR}/cmake/microkfFirmware.cmake")
+    message(STATUS "Cortex-M0+ object: no heap or exception references")
+  else()
+    message(STATUS "arm-none-eabi-g++ not found: Cortex-M0+ compile skipped")
+  endif()
 else()
   message(FATAL_ERROR "unknown MODE '${MODE}'")
 endif()
