@@ -96,6 +96,23 @@ TEMPLATE_TEST_CASE("Fixed add and subtract are exact or saturate exactly at the 
   CHECK(raised_by([&] { CHECK(T::lowest() - eps == T::lowest()); }));
 }
 
+TEMPLATE_TEST_CASE("Fixed converts back to an integer by truncation toward zero, as double does",
+                   "[fixed]", microkf::q16_16, microkf::q1_31) {
+  using T = TestType;
+  static_assert(static_cast<int>(microkf::q16_16(-2.75)) == -2);
+  static_assert(static_cast<long long>(microkf::q16_16(32767.99)) == 32767);
+  static_assert(static_cast<int>(microkf::q1_31(-1.0)) == -1);
+  static_assert(static_cast<int>(microkf::q1_31(-0.999)) == 0);
+  long wrong = 0, checked = 0;
+  for_operand_pairs(T::frac_bits, 3, [&](std::int32_t a, std::int32_t) {
+    const double v = static_cast<double>(T::from_raw(a));  // exact
+    ++checked;
+    if (static_cast<std::int32_t>(T::from_raw(a)) != static_cast<std::int32_t>(v)) ++wrong;
+  });
+  CHECK(wrong == 0);
+  CHECK(checked >= random_pairs);
+}
+
 TEMPLATE_TEST_CASE("Fixed negation and abs saturate only for the lowest value", "[fixed]",
                    microkf::q16_16, microkf::q1_31) {
   using T = TestType;

@@ -124,6 +124,13 @@ public:
   /// Nearest float.
   constexpr explicit operator float() const noexcept { return static_cast<float>(static_cast<double>(*this)); }
   constexpr double to_double() const noexcept { return static_cast<double>(*this); }
+  /// Truncated toward zero, as a double converts to an integer (q16_16(-2.75) gives -2; every
+  /// q1_31 value gives 0 but -1 itself). Exact for every value of a 32-bit format in an int32;
+  /// a narrower integer type receives the usual integral conversion of that result.
+  template <class Int, std::enable_if_t<std::is_integral_v<Int> && !std::is_same_v<Int, bool>, int> = 0>
+  constexpr explicit operator Int() const noexcept {
+    return static_cast<Int>(static_cast<std::int64_t>(raw_) / (std::int64_t{1} << FracBits));
+  }
 
   static constexpr Fixed max() noexcept { return from_raw(detail::raw_max); }
   static constexpr Fixed lowest() noexcept { return from_raw(detail::raw_min); }
