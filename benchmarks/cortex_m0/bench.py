@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import random
 import struct
@@ -77,11 +78,64 @@ def _signed(rng, lo, hi):
     return _log_uniform(rng, lo, hi) * rng.choice((-1.0, 1.0))
 
 
-def op_table():
+def d_words(x: float) -> tuple[int, int]:
+    """A double argument as the two 32-bit words AAPCS passes it in (r0 low, r1 high)."""
+    u = struct.unpack("<Q", struct.pack("<d", x))[0]
+    return u & 0xFFFFFFFF, u >> 32
+
+
+# Operand ranges of the tilt model's trigonometry, from the model (examples/tilt): the EKF
+# evaluates h and its Jacobian at the predicted state, in the frame turned by the predicted
+# angle, so their sin/cos operand is exactly 0; the unscented update evaluates h at sigma points
+# theta' - theta_c = +-sqrt(3 P_theta) (kappa = 1, n = 2), at most sqrt(3) times the angle's
+# variance ceiling max_angle_state_sigma = 5 deg (tilt_params.hpp): 0.151 rad, inside newlib's
+# |x| <= pi/4 branch, where sinf/cosf skip the range reduction; the smallest end (1e-3 rad) is
+# far above the 2^-27 below which they return at once.
+SPREAD_RAD = (1e-3, math.sqrt(3.0) * 5.0 * math.pi / 180.0)
+TILT_MAX_ANGLE_SIGMA = 5.0 * math.pi / 180.0   # TiltParams::max_angle_sigma (rad)
+Q16_ANGLE_UNIT = 2.0 ** -11                    # TiltUnits<q16_16>: rad per stored angle unit
+
+
+def recording_operands(samples_path: str | None, count: int = 64):
+    """(acc_y, acc_z) in m/s^2 and the accelerometer angle atan2(acc_y, acc_z) of `count`
+    samples spread evenly over the recording: the operands of the KF's atan2 (the accelerometer
+    itself) and of the frame rotation's sin/cos (the predicted angle, which the accelerometer
+    angle anchors). Raw LSB times the LSM6DS3 scale; the calibration offsets (a few mg) are left
+    out, they move the angle by well under a degree."""
+    if not samples_path:
+        return None
+    rows = imu_samples.read(samples_path)[1:]
+    g_per_lsb = 0.122e-3
+    picks = [rows[(k * (len(rows) - 1)) // max(count - 1, 1)] for k in range(count)]
+    out = []
+    for raw in picks:
+        ay, az = raw[4] * g_per_lsb * 9.80665, raw[5] * g_per_lsb * 9.80665
+        out.append((ay, az, math.atan2(ay, az)))
+    return out
+
+
+def op_table(recording=None):
     """(scalar, operation, symbol, operand generator, profile class). Operands are drawn from a
-    fixed-seed generator so that every run measures the same inputs."""
-    import math
+    fixed-seed generator so that every run measures the same inputs; `recording` (see
+    recording_operands) adds the trigonometry at the recording's own angles."""
     F16, F31 = 16, 31
+    at = iter(())
+
+    def from_recording(field):
+        nonlocal at
+
+        def gen(r):
+            nonlocal at
+            try:
+                row = next(at)
+            except StopIteration:
+                at = iter(recording)
+                row = next(at)
+            return field(row)
+        return gen
+
+    def spread(r):
+        return _log_uniform(r, *SPREAD_RAD) * r.choice((-1.0, 1.0))
     table = [
         ("float", "add", "cm0_op_fadd", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), "add"),
         ("float", "sub", "cm0_op_fsub", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(_signed(r, 1e-2, 1e2))), None),
@@ -94,6 +148,14 @@ def op_table():
         ("float", "sin", "cm0_op_sinf", lambda r: (f2u(r.uniform(-math.pi, math.pi)), 0), None),
         ("float", "cos", "cm0_op_cosf", lambda r: (f2u(r.uniform(-math.pi, math.pi)), 0), None),
         ("float", "atan2", "cm0_op_atan2f", lambda r: (f2u(r.uniform(-1, 1)), f2u(r.uniform(-1, 1))), None),
+        ("float", "sin_at_zero", "cm0_op_sinf", lambda r: (f2u(0.0), 0), None),
+        ("float", "cos_at_zero", "cm0_op_cosf", lambda r: (f2u(0.0), 0), None),
+        ("float", "sin_spread", "cm0_op_sinf", lambda r: (f2u(spread(r)), 0), None),
+        ("float", "cos_spread", "cm0_op_cosf", lambda r: (f2u(spread(r)), 0), None),
+        ("float", "dsquare_to_float", "cm0_op_dsquare_to_float", lambda r: d_words(TILT_MAX_ANGLE_SIGMA), None),
+        ("float", "pi_over_to_float", "cm0_op_pi_over_to_float", lambda r: d_words(1.0), None),
+        ("float", "double_to_float", "cm0_op_d2f", lambda r: d_words(1.0), None),
+        ("float", "float_to_int64", "cm0_op_f2l", lambda r: (f2u(_log_uniform(r, 1.0, 1e6)), 0), None),
         ("q16_16", "add", "cm0_op_q16_add", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-100, 100), F16)), "add"),
         ("q16_16", "mul", "cm0_op_q16_mul", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-100, 100), F16)), "mul"),
         ("q16_16", "div", "cm0_op_q16_div", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(_signed(r, 0.5, 100), F16)), "div"),
@@ -101,13 +163,50 @@ def op_table():
         ("q16_16", "reciprocal", "cm0_op_q16_reciprocal", lambda r: (q_raw(_signed(r, 0.5, 100), F16), 0), None),
         ("q16_16", "sin", "cm0_op_q16_sin", lambda r: (q_raw(r.uniform(-math.pi, math.pi), F16), 0), None),
         ("q16_16", "atan2", "cm0_op_q16_atan2", lambda r: (q_raw(r.uniform(-10, 10), F16), q_raw(r.uniform(-10, 10), F16)), None),
+        ("q16_16", "from_float", "cm0_op_q16_from_float", lambda r: (f2u(_signed(r, 1e-2, 1e3)), 0), None),
+        ("q16_16", "from_double", "cm0_op_q16_from_double", lambda r: d_words(Q16_ANGLE_UNIT), None),
+        ("q16_16", "pi_over", "cm0_op_q16_pi_over", lambda r: d_words(Q16_ANGLE_UNIT), None),
         ("q1_31", "add", "cm0_op_q31_add", lambda r: (q_raw(r.uniform(-0.5, 0.5), F31), q_raw(r.uniform(-0.5, 0.5), F31)), "add"),
         ("q1_31", "mul", "cm0_op_q31_mul", lambda r: (q_raw(r.uniform(-1, 1), F31), q_raw(r.uniform(-1, 1), F31)), "mul"),
         ("q1_31", "div", "cm0_op_q31_div", lambda r: _q31_div_operands(r), "div"),
         ("q1_31", "sqrt", "cm0_op_q31_sqrt", lambda r: (q_raw(r.uniform(0, 1), F31), 0), "sqrt"),
         ("q1_31", "sin", "cm0_op_q31_sin", lambda r: (q_raw(r.uniform(-1, 1), F31), 0), None),
         ("q1_31", "atan2", "cm0_op_q31_atan2", lambda r: (q_raw(r.uniform(-1, 1), F31), q_raw(r.uniform(-1, 1), F31)), None),
+        ("q1_31", "from_float", "cm0_op_q31_from_float", lambda r: (f2u(_signed(r, 1e-4, 0.9)), 0), None),
+        ("q1_31", "inverse_power", "cm0_op_q31_inverse_power", lambda r: (4, 0), None),
     ]
+    # Products with an exact zero (the structural zeros of F, H, Q, R), and the 2 x 2 product of
+    # matrices in RAM beside the fill it needs (ops.cpp: product minus fill = the product).
+    table += [
+        ("float", "mul_by_zero", "cm0_op_fmul", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(0.0)), None),
+        ("float", "add_zero", "cm0_op_fadd", lambda r: (f2u(_signed(r, 1e-2, 1e2)), f2u(0.0)), None),
+        ("q16_16", "mat2_fill", "cm0_op_q16_mat2_fill", lambda r: (r.getrandbits(32), r.getrandbits(32)), None),
+        ("q16_16", "mat2_product_and_fill", "cm0_op_q16_mat2_product", lambda r: (r.getrandbits(32), r.getrandbits(32)), None),
+        ("float", "mat2_fill", "cm0_op_float_mat2_fill", lambda r: (r.getrandbits(32), r.getrandbits(32)), None),
+        ("float", "mat2_product_and_fill", "cm0_op_float_mat2_product", lambda r: (r.getrandbits(32), r.getrandbits(32)), None),
+    ]
+    # The structure-aware tilt step's kernels (tilt_fast_scalar.hpp), with operands of the sizes
+    # the step gives them: values and covariances up to 100 (q16_16), unit factors (F'(0,1), sin,
+    # cos) in [-1, 1], gains with 24 fraction bits (k0 in [0, 1], k1 up to 1/16).
+    table += [
+        ("fast_q16_16", "add", "cm0_op_fast_q16_add", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-100, 100), F16)), None),
+        ("fast_q16_16", "mul_unit", "cm0_op_fast_q16_mul_unit", lambda r: (q_raw(r.uniform(-100, 100), F16), q_raw(r.uniform(-1, 1), F16)), None),
+        ("fast_q16_16", "mul_unit_by_fine", "cm0_op_fast_q16_mul_unit_by_fine", lambda r: (q_raw(r.uniform(-1, 1), F16), r.randint(1, 1 << 30)), None),
+        ("fast_q16_16", "mul_gain", "cm0_op_fast_q16_mul_gain", lambda r: (q_raw(r.uniform(-100, 100), F16), r.randint(0, 1 << 20)), None),
+        ("fast_q16_16", "mul_gain_unit", "cm0_op_fast_q16_mul_gain_unit", lambda r: (q_raw(r.uniform(-100, 100), F16), r.randint(0, 1 << 24)), None),
+        ("fast_q16_16", "mul_gain_fine", "cm0_op_fast_q16_mul_gain_fine", lambda r: (q_raw(r.uniform(-100, 100), F16), r.randint(0, 1 << 20)), None),
+        ("fast_q16_16", "release", "cm0_op_fast_q16_release", lambda r: (r.randint(1 << 16, 1 << 24), 1 << 20), None),
+        ("fast_q16_16", "gains", "cm0_op_fast_q16_gains", lambda r: (r.randint(1, 1 << 22), r.randint(1, 1 << 20)), None),
+        ("float", "isfinite", "cm0_op_isfinite", lambda r: (f2u(_signed(r, 1e-2, 1e2)), 0), None),
+    ]
+    if recording:
+        table += [
+            ("fast_q16_16", "sin_cos_recording", "cm0_op_fast_q16_sin_cos", from_recording(lambda x: (q_raw(x[2] * 2048.0, F16), 0)), None),
+            ("float", "fast_sin_cos_recording", "cm0_op_fast_float_sin_cos", from_recording(lambda x: (f2u(x[2]), 0)), None),
+            ("float", "sin_recording", "cm0_op_sinf", from_recording(lambda x: (f2u(x[2]), 0)), None),
+            ("float", "cos_recording", "cm0_op_cosf", from_recording(lambda x: (f2u(x[2]), 0)), None),
+            ("float", "atan2_recording", "cm0_op_atan2f", from_recording(lambda x: (f2u(x[0]), f2u(x[1]))), None),
+        ]
     return table
 
 
@@ -138,7 +237,7 @@ def run_ops(args):
     sp = emu.reg("sp")
     _, nop = emu.call("cm0_op_nop", 1, 2)
     rows = []
-    for scalar, op, symbol, gen, profile_class in op_table():
+    for scalar, op, symbol, gen, profile_class in op_table(recording_operands(args.samples)):
         if symbol not in fw.symbols:
             print(f"  (skipped {scalar} {op}: {symbol} not in the ELF)")
             continue
@@ -327,6 +426,18 @@ def measured_indices(n: int, count: int, first: int) -> set[int]:
     return {i for i in chosen if 0 < i < n}
 
 
+def is_soft_double(function: str) -> bool:
+    """libgcc's double-precision routines and its float/double <-> 64-bit integer conversions
+    (which go through double): where the generic variants spend their conversions of floats
+    and run-time double constants into the filter's scalar (scalar/fixed.hpp, tilt_units)."""
+    if function.startswith(("__aeabi_d", "__aeabi_f2d", "__aeabi_i2d", "__aeabi_ui2d",
+                            "__aeabi_l2d", "__aeabi_f2lz", "__aeabi_f2ulz", "__aeabi_cdcmp",
+                            "__aeabi_cdrcmp")):
+        return True
+    return function.startswith("__") and ("df" in function or function in
+                                          ("__fixsfdi", "__fixunssfdi"))
+
+
 def run_step(args):
     samples = imu_samples.read(args.samples)
     if args.max_samples:
@@ -398,6 +509,9 @@ def run_step(args):
             "step_cycles_min": min(c.cycles for c in cs),
             "step_cycles_1ws_mean": round(sum(c.cycles_1ws for c in cs) / n, 1),
             "load_cycles_mean": round(sum(c.cycles for c in loads.values()) / n, 1),
+            # Self cycles of soft-double code within the step (is_soft_double), per step.
+            "soft_double_cycles_mean": round(sum(v[1] for f, v in profile.items()
+                                                 if is_soft_double(f)) / n, 1),
             "step_us_at_32mhz": round(mean_cycles / CLOCK_HZ * 1e6, 1),
             "cpu_load_26hz_percent": round(mean_cycles / CLOCK_HZ * RATE_HZ * 100, 3),
             "vs_paper": round(PAPER_CYCLES / mean_cycles, 2),
@@ -411,7 +525,8 @@ def run_step(args):
         top = sorted(profile.items(), key=lambda kv: -kv[1][1])[:args.profile_top]
         names = demangle([f for f, _ in top])
         profiles[name] = [{"function": names[k], "instructions": round(v[0] / n, 1),
-                           "cycles": round(v[1] / n, 1)} for k, (_, v) in enumerate(top)]
+                           "cycles": round(v[1] / n, 1), "calls": round(v[2] / n, 2)}
+                          for k, (_, v) in enumerate(top)]
         host = ("bit-identical" if expected is not None and not mismatches else
                 (f"{mismatches} of {len(samples)} states differ" if expected is not None
                  else "not compared"))
@@ -442,10 +557,11 @@ def run_step(args):
     with open(os.path.join(args.out, "profiles.md"), "w") as f:
         for name, rows in profiles.items():
             f.write(f"### {name}: cycles per step by function (self, mean)\n\n"
-                    "| function | instructions | cycles |\n|---|---:|---:|\n")
+                    "| function | calls | instructions | cycles |\n|---|---:|---:|---:|\n")
             for r in rows:
                 fn = r["function"] if len(r["function"]) < 90 else r["function"][:87] + "..."
-                f.write(f"| `{fn}` | {r['instructions']:.0f} | {r['cycles']:.0f} |\n")
+                f.write(f"| `{fn}` | {r['calls']:.2f} | {r['instructions']:.0f} | "
+                        f"{r['cycles']:.0f} |\n")
             f.write("\n")
     print(steps_markdown(results))
     for msg in failures:
@@ -702,6 +818,8 @@ def main():
     o.add_argument("--out", required=True)
     o.add_argument("--count", type=int, default=64)
     o.add_argument("--seed", default="microkf")
+    o.add_argument("--samples", help="samples_26hz.csv: adds sin/cos/atan2 at the recording's "
+                                     "accelerometer angles")
     for name in ("step", "fil"):
         s = sub.add_parser(name)
         s.add_argument("elf", nargs="+")

@@ -237,10 +237,13 @@ class M0Emulator:
         if mode not in ("instruction", "block"):
             raise ValueError(mode)
         self.mode = mode
-        self.profile: dict[str, list[int]] | None = None   # function -> [instructions, cycles]
+        # function -> [instructions, cycles, entries]; entries counts blocks that start at the
+        # function's first instruction (its calls, for routines that do not loop back there).
+        self.profile: dict[str, list[int]] | None = None
         self._functions = sorted((addr & ~1, size, name) for name, (addr, size)
                                  in firmware.symbols.items() if size and addr >= FLASH_BASE)
         self._function_starts = [f[0] for f in self._functions]
+        self._function_start_set = set(self._function_starts)
         # Without counting the firmware runs at full emulator speed (no hooks), e.g. to advance
         # the filter through samples whose cost is not measured. Hooks are fixed for the life of
         # the emulator: Unicorn compiles them into its translated code, and flushing that is slow.
@@ -336,9 +339,11 @@ class M0Emulator:
         total.instructions += count
         total.cycles += cycles
         if self.profile is not None:
-            slot = self.profile.setdefault(self.function_at(address), [0, 0])
+            slot = self.profile.setdefault(self.function_at(address), [0, 0, 0])
             slot[0] += count
             slot[1] += cycles
+            if address in self._function_start_set:
+                slot[2] += 1
         total.taken_branches += taken
         if fallthrough:
             self._pending = fallthrough

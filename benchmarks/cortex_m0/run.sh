@@ -58,10 +58,17 @@ if [ -z "$csv" ] || [ ! -f "$csv" ]; then
 fi
 
 
+samples="$out_dir/samples_26hz.csv"
+ops_samples=()
+if [ $have_data = 1 ]; then
+  "$python" "$here/bench.py" samples "$csv" --out "$samples" --duration 100
+  ops_samples=(--samples "$samples")  # trigonometry also at the recording's angles
+fi
+
 ops_elf=$(find "$build_dir" -name microkf_cm0_ops.elf | head -n 1)
 if [ -n "$ops_elf" ]; then
   echo "== single operations ($(basename "$ops_elf"))"
-  "$python" "$here/bench.py" ops "$ops_elf" --out "$out_dir" || status=1
+  "$python" "$here/bench.py" ops "$ops_elf" --out "$out_dir" "${ops_samples[@]}" || status=1
 else
   echo "FAIL: microkf_cm0_ops.elf not built"
   status=1
@@ -71,9 +78,6 @@ if [ $have_data = 0 ]; then
   "$python" "$here/bench.py" report "$out_dir" > "$out_dir/cortex_m0_benchmark.md" || status=1
   exit $status
 fi
-samples="$out_dir/samples_26hz.csv"
-"$python" "$here/bench.py" samples "$csv" --out "$samples" --duration 100
-
 mapfile -t variants < <(find "$build_dir" -name 'microkf_stm32l053_*.elf' | sort)
 if [ ${#variants[@]} -eq 0 ]; then
   echo "FAIL: no firmware variants under $build_dir"
