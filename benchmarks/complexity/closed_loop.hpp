@@ -1,15 +1,23 @@
 // Closing the loop of the complexity method: the STM32L053 cycles predicted for the tilt
-// filters (operation counts x measured cycles per operation) beside the cycles measured for the
-// whole firmware step on the emulated Cortex-M0+ (benchmarks/cortex_m0, steps.json).
+// filters beside the cycles measured for the same firmware step on the emulated Cortex-M0+
+// (benchmarks/cortex_m0, steps.json: microkf_fw_step(), one predict + update on inputs
+// microkf_fw_load() has prepared).
 //
-// Predicted = the filter's own arithmetic (complexity::step at the tilt dimensions, priced by the
-// emulated STM32L053 profile of mcu.hpp) + the tilt model's arithmetic and trigonometry per call
-// (hand-counted from examples/tilt/tilt_model.hpp and tilt_units.hpp, priced alike, with the
-// measured cost of sinf, cosf, atan2f or their fixed-point versions) + the runner's accelerometer
-// angle (one atan2, KF) or frame rotation (one sin/cos pair and 5 mul, 2 add; EKF, UKF, hybrid).
-// What it leaves out is what an operation count cannot see: loads, stores, loop control, calls,
-// comparisons and the runner's sample conversion; the error column says how much that is.
+// Predicted = counts x measured costs, nothing fitted to the step totals:
+//  - the filter's own equations: complexity::step at the tilt dimensions (KF n=2, m=1, p=1 on
+//    the accelerometer angle; EKF, UKF, hybrid n=2, m=2, p=1 on the gravity vector), priced by
+//    the emulated STM32L053 profile of mcu.hpp;
+//  - the model and the runner: hand counts (closed_loop_counts.hpp) priced by the same profile
+//    and, for what is not one of its four classes (comparisons, conversions through soft double,
+//    trigonometry at the operands the model passes), by the single-operation benchmark's
+//    figures (closed_loop_costs.hpp);
+//  - the structure-aware variants (fast_ekf_*): the hand count of their whole step priced by
+//    the benchmark of their own kernels.
+// What it leaves out is listed in closed_loop_counts.hpp; the error column says how much that is.
 #pragma once
+
+#include "closed_loop_costs.hpp"
+#include "closed_loop_counts.hpp"
 
 #include "microkf/complexity.hpp"
 #include "microkf/mcu.hpp"
@@ -26,67 +34,102 @@ namespace microkf_bench {
 namespace cx = microkf::complexity;
 namespace mcu = microkf::mcu;
 
-/// Measured cost of one transcendental call on the emulated M0+ (bench.py ops, ops.json): float
-/// sinf 2876, cosf 2965, atan2f 4430; q16_16 sin 373, atan2 3080; q1_31 sin 338, atan2 3145
-/// (cos of the Q formats taken equal to their sin: the same kernel with a quarter-turn shift).
-struct Trig {
-  double sin, cos, atan2;
-};
-inline Trig trig_cycles(mcu::Format f) {
-  switch (f) {
-    case mcu::Format::q16_16: return {373, 373, 3080};
-    case mcu::Format::q1_31: return {338, 338, 3145};
-    default: return {2876, 2965, 4430};
-  }
-}
-
 struct TiltVariant {
   const char* name;  // firmware variant prefix: kf, ekf, ukf, hybrid
+  Kind kind;
   cx::Filter filter;
   int m;
 };
 inline constexpr TiltVariant tilt_variants[] = {
-    {"kf", cx::Filter::kf, 1},  // m = 1: the sequential (scalar) path
-    {"ekf", cx::Filter::ekf, 2},
-    {"ukf", cx::Filter::ukf, 2},
-    {"hybrid", cx::Filter::hybrid, 2},
+    {"kf", Kind::kf, cx::Filter::kf, 1},  // m = 1: the sequential (scalar) path
+    {"ekf", Kind::ekf, cx::Filter::ekf, 2},
+    {"ukf", Kind::ukf, cx::Filter::ukf, 2},
+    {"hybrid", Kind::hybrid, cx::Filter::hybrid, 2},
 };
 
-/// Predicted cycles of one tilt step of `v` on `profile`.
-inline double predicted_tilt_cycles(const TiltVariant& v, const mcu::CostProfile& profile,
-                                    double* filter_part = nullptr) {
-  const cx::Arithmetic arith =
-      (profile.format == mcu::Format::q16_16 || profile.format == mcu::Format::q1_31)
-          ? cx::Arithmetic::fixed
-          : cx::Arithmetic::ieee;
-  const cx::StepCost step = cx::step(v.filter, 2, v.m, 1, arith);
-  const cx::Calls calls = step.calls();
-  const Trig t = trig_cycles(profile.format);
-  // Per call (tilt_model.hpp): f = F x + B u written out, 2 add 4 mul; h = g [sin, cos] of
-  // (theta - center), with sin_cos scaling the angle once: 1 add 3 mul + sin + cos;
-  // dh/dx: 2 add 3 mul + sin + cos.
-  cx::Ops model = static_cast<cx::count_t>(calls.f) * cx::Ops{2, 4, 0, 0} +
-                  static_cast<cx::count_t>(calls.h) * cx::Ops{1, 3, 0, 0} +
-                  static_cast<cx::count_t>(calls.h_jacobian) * cx::Ops{2, 3, 0, 0};
-  double trig = static_cast<double>(calls.h + calls.h_jacobian) * (t.sin + t.cos);
-  if (v.filter == cx::Filter::kf) {
-    trig += t.atan2;  // the accelerometer angle atan2(a_y, a_z)
-  } else {
-    model += cx::Ops{2, 5, 0, 0};  // z turned into the predicted frame
-    trig += t.sin + t.cos;
+/// Predicted cycles of one step, by where they go.
+struct Prediction {
+  double filter = 0;       ///< the filter's equations (complexity.hpp)
+  double arithmetic = 0;   ///< model and runner add/mul/div/sqrt, in T and in float
+  double trig = 0;         ///< sin, cos, atan2
+  double conversions = 0;  ///< float/double <-> T and int64, run-time double constants
+  double compares = 0;     ///< float comparisons and finiteness tests of the runner
+  double memory = 0;       ///< loads and stores of the filter's and model's matrix elements
+  double total() const { return filter + arithmetic + trig + conversions + compares + memory; }
+};
+
+inline const mcu::CostProfile& emulated_profile(mcu::Format f) {
+  switch (f) {
+    case mcu::Format::q16_16: return mcu::emulated::stm32l053_q16_16;
+    case mcu::Format::q1_31: return mcu::emulated::stm32l053_q1_31;
+    default: return mcu::emulated::stm32l053_float;
   }
-  const double filter_cycles = mcu::cycles(profile, step.total());
-  if (filter_part != nullptr) *filter_part = filter_cycles;
-  return filter_cycles + mcu::cycles(profile, model) + trig;
 }
 
-/// step_cycles_mean of `variant` in a steps.json written by benchmarks/cortex_m0/bench.py step;
-/// negative when absent.
-inline double measured_step_cycles(const std::string& json, const std::string& variant) {
+/// Predicted cycles of one generic tilt step of `v` in format `f`.
+inline Prediction predict_generic(const TiltVariant& v, mcu::Format f) {
+  const mcu::CostProfile& scalar = emulated_profile(f);
+  const mcu::CostProfile& real = mcu::emulated::stm32l053_float;
+  const FloatCosts fc;
+  const FixedCosts qc = fixed_costs(f);
+  const bool fixed = is_fixed(f);
+  const cx::StepCost step = cx::step(v.filter, 2, v.m, 1, fixed ? cx::Arithmetic::fixed
+                                                                 : cx::Arithmetic::ieee);
+  const StepCounts c = generic_step_counts(v.kind, f);
+  Prediction p;
+  p.filter = mcu::cycles(scalar, step.total());
+  p.arithmetic = mcu::cycles(scalar, c.scalar) + mcu::cycles(real, c.real);
+  if (fixed) {
+    const double pair = 2 * qc.sin;
+    p.trig = (c.sin_cos_zero + c.sin_cos_spread + c.sin_cos_frame) * pair;
+  } else {
+    p.trig = c.sin_cos_zero * (fc.sin_at_zero + fc.cos_at_zero) +
+             c.sin_cos_spread * (fc.sin_spread + fc.cos_spread) +
+             c.sin_cos_frame * (fc.sin_recording + fc.cos_recording);
+  }
+  p.trig += c.atan2_frame * fc.atan2_recording;
+  p.conversions = c.to_scalar * qc.from_float + c.real_to_int64 * fc.float_to_int64 +
+                  c.int_to_real * fc.int_to_float + c.square_to_real * fc.square_to_float +
+                  c.half_turn * (fixed ? qc.pi_over : fc.pi_over_to_float) +
+                  c.unit_to_scalar * (fixed ? qc.from_double : fc.double_to_float) +
+                  c.inverse_power * qc.inverse_power;
+  p.compares = c.real_compare * fc.compare;
+  // The filter's and the model's additions and multiplications work on Eigen matrices in RAM
+  // (the runner's float arithmetic works on locals: not charged).
+  const cx::Ops on_elements = step.total() + c.scalar;
+  p.memory = static_cast<double>(on_elements.adds + on_elements.muls) * element_overhead(f);
+  return p;
+}
+
+/// Predicted cycles of one structure-aware step (fast_ekf_float, fast_ekf_q16_16).
+inline Prediction predict_fast(mcu::Format f) {
+  const FastCounts c = fast_step_counts(f);
+  Prediction p;
+  if (f == mcu::Format::float32) {
+    const mcu::CostProfile& pr = mcu::emulated::stm32l053_float;
+    const FloatCosts fc;
+    p.arithmetic = c.add * pr.cycles.add + c.mul * pr.cycles.mul + c.div * pr.cycles.div;
+    p.trig = c.sin_cos * fc.fast_sin_cos;
+    p.compares = c.compare * fc.compare + c.isfinite * fc.isfinite;
+  } else {
+    const FastFixedCosts k;
+    p.arithmetic = c.add * k.add + c.mul_unit * k.mul_unit +
+                   c.mul_unit_by_fine * k.mul_unit_by_fine + c.mul_gain * k.mul_gain +
+                   c.mul_gain_unit * k.mul_gain_unit + c.mul_gain_fine * k.mul_gain_fine +
+                   c.release * k.release + c.gains * k.gains;
+    p.trig = c.sin_cos * k.sin_cos;
+  }
+  return p;
+}
+
+/// `field` (default step_cycles_mean) of `variant` in a steps.json written by
+/// benchmarks/cortex_m0/bench.py step; negative when absent.
+inline double measured_step_cycles(const std::string& json, const std::string& variant,
+                                   const char* name = "step_cycles_mean") {
   const std::string key = "\"variant\": \"" + variant + "\"";
   const std::size_t at = json.find(key);
   if (at == std::string::npos) return -1;
-  const std::string field = "\"step_cycles_mean\":";
+  const std::string field = std::string("\"") + name + "\":";
   const std::size_t f = json.find(field, at);
   const std::size_t next = json.find("\"variant\":", at + key.size());
   if (f == std::string::npos || (next != std::string::npos && f > next)) return -1;
@@ -101,60 +144,84 @@ inline std::string read_file(const std::string& path) {
   return s.str();
 }
 
-/// Mean step cycles recorded in docs/cortex_m0_benchmark.md (bash benchmarks/cortex_m0/run.sh
-/// build/cortex-m0plus out/cortex_m0: 2,599 steps of BROAD trial 02 at 26 Hz, 0 wait states),
-/// used when no steps.json of a fresh run is found. In steps.json's format.
+/// Mean step cycles of the committed firmware on the emulated Cortex-M0+, used when no
+/// steps.json of a fresh run is found (in steps.json's format), measured by
+///   MICROKF_CM0_GATED_VARIANTS= bash benchmarks/cortex_m0/run.sh build/cortex-m0plus
+///       out/cortex_m0        (or bench.py step on the variant ELFs, see docs/complexity.md)
+/// over 35 of the 2,599 samples of BROAD trial 02 at 26 Hz, spread over rest and motion.
 inline const char* recorded_steps_json() {
-  return "{\"variant\": \"kf_float\", \"step_cycles_mean\": 20456}"
-         "{\"variant\": \"kf_q16_16\", \"step_cycles_mean\": 30510}"
-         "{\"variant\": \"kf_q1_31\", \"step_cycles_mean\": 22089}"
-         "{\"variant\": \"ekf_float\", \"step_cycles_mean\": 30406}"
-         "{\"variant\": \"ekf_q16_16\", \"step_cycles_mean\": 40794}"
-         "{\"variant\": \"ekf_q1_31\", \"step_cycles_mean\": 31529}"
-         "{\"variant\": \"ukf_float\", \"step_cycles_mean\": 72885}"
-         "{\"variant\": \"ukf_q16_16\", \"step_cycles_mean\": 71124}"
-         "{\"variant\": \"ukf_q1_31\", \"step_cycles_mean\": 69148}"
-         "{\"variant\": \"hybrid_float\", \"step_cycles_mean\": 60514}"
-         "{\"variant\": \"hybrid_q16_16\", \"step_cycles_mean\": 60719}"
-         "{\"variant\": \"hybrid_q1_31\", \"step_cycles_mean\": 58461}";
+  return "{\"variant\": \"kf_float\", \"step_cycles_mean\": 20196, \"soft_double_cycles_mean\": 937}"
+         "{\"variant\": \"kf_q16_16\", \"step_cycles_mean\": 32420, \"soft_double_cycles_mean\": 15965}"
+         "{\"variant\": \"kf_q1_31\", \"step_cycles_mean\": 24621, \"soft_double_cycles_mean\": 9763}"
+         "{\"variant\": \"ekf_float\", \"step_cycles_mean\": 29850, \"soft_double_cycles_mean\": 1114}"
+         "{\"variant\": \"ekf_q16_16\", \"step_cycles_mean\": 42647, \"soft_double_cycles_mean\": 20923}"
+         "{\"variant\": \"ekf_q1_31\", \"step_cycles_mean\": 34104, \"soft_double_cycles_mean\": 13487}"
+         "{\"variant\": \"ukf_float\", \"step_cycles_mean\": 69845, \"soft_double_cycles_mean\": 1291}"
+         "{\"variant\": \"ukf_q16_16\", \"step_cycles_mean\": 73245, \"soft_double_cycles_mean\": 26614}"
+         "{\"variant\": \"ukf_q1_31\", \"step_cycles_mean\": 72502, \"soft_double_cycles_mean\": 24541}"
+         "{\"variant\": \"hybrid_float\", \"step_cycles_mean\": 57714, \"soft_double_cycles_mean\": 1291}"
+         "{\"variant\": \"hybrid_q16_16\", \"step_cycles_mean\": 62670, \"soft_double_cycles_mean\": 24762}"
+         "{\"variant\": \"hybrid_q1_31\", \"step_cycles_mean\": 61664, \"soft_double_cycles_mean\": 22682}"
+         "{\"variant\": \"fast_ekf_float\", \"step_cycles_mean\": 6371, \"soft_double_cycles_mean\": 0}"
+         "{\"variant\": \"fast_ekf_q16_16\", \"step_cycles_mean\": 1696, \"soft_double_cycles_mean\": 0}";
 }
 
-/// Prints the comparison for every tilt variant and scalar found in `steps_json` (a path; the
-/// recorded figures when it does not exist); returns false when there is nothing to compare.
+/// The goal of the closed loop: every prediction within 15 % of the measured step.
+inline constexpr double closed_loop_goal = 0.15;
+
+/// Prints the comparison for every tilt variant found in `steps_json` (a path; the recorded
+/// figures when it does not exist); returns false when there is nothing to compare.
 inline bool print_closed_loop(const std::string& steps_json, const std::string& csv_path) {
   std::string json = read_file(steps_json);
   std::printf("\n== closed loop: predicted against emulated STM32L053 cycles, tilt case (n=2, p=1)\n");
   if (json.empty()) {
     json = recorded_steps_json();
     std::printf("   measured: no %s (run benchmarks/cortex_m0/run.sh, or --measured FILE);\n"
-                "   using the figures recorded in docs/cortex_m0_benchmark.md\n",
+                "   using the figures recorded in benchmarks/complexity/closed_loop.hpp\n",
                 steps_json.c_str());
   } else {
-    std::printf("   measured: %s (step_cycles_mean: the whole firmware step, 0 wait states)\n",
+    std::printf("   measured: %s (step_cycles_mean: microkf_fw_step, 0 wait states)\n",
                 steps_json.c_str());
   }
-  std::printf("%-18s %14s %16s %16s %9s\n", "variant", "filter ops", "predicted", "measured",
-              "error");
+  std::printf("   predicted = counts x measured cycles per operation (closed_loop_counts.hpp,\n"
+              "   closed_loop_costs.hpp); goal: within %.0f %%\n", 100 * closed_loop_goal);
+  std::printf("   soft dbl: measured self cycles of libgcc's double routines in the step (steps.json\n"
+              "   soft_double_cycles_mean), the measured part of what 'convert' predicts (its\n"
+              "   inline rounding and saturation run in the caller)\n");
+  std::printf("%-16s %7s %6s %6s %7s %6s %6s %9s %9s %7s %5s %8s\n", "variant", "filter",
+              "arith", "trig", "convert", "compare", "memory", "predicted", "measured", "error",
+              "goal", "soft dbl");
   std::FILE* csv = std::fopen(csv_path.c_str(), "w");
-  if (csv) std::fprintf(csv, "variant,filter_cycles,predicted_cycles,measured_cycles,error\n");
-  const mcu::CostProfile* emulated[] = {&mcu::emulated::stm32l053_float,
-                                        &mcu::emulated::stm32l053_q16_16,
-                                        &mcu::emulated::stm32l053_q1_31};
+  if (csv)
+    std::fprintf(csv, "variant,filter_cycles,arithmetic_cycles,trig_cycles,conversion_cycles,"
+                      "compare_cycles,memory_cycles,predicted_cycles,measured_cycles,error,"
+                      "measured_soft_double_cycles\n");
+  const auto row = [&](const std::string& name, const Prediction& p) {
+    const double measured = measured_step_cycles(json, name);
+    if (measured <= 0) return false;
+    const double soft = measured_step_cycles(json, name, "soft_double_cycles_mean");
+    const double predicted = p.total();
+    const double error = (predicted - measured) / measured;
+    char soft_text[16] = "-";
+    if (soft >= 0) std::snprintf(soft_text, sizeof soft_text, "%.0f", soft);
+    std::printf("%-16s %7.0f %6.0f %6.0f %7.0f %6.0f %6.0f %9.0f %9.0f %+6.1f%% %5s %8s\n",
+                name.c_str(), p.filter, p.arithmetic, p.trig, p.conversions, p.compares,
+                p.memory, predicted, measured, 100.0 * error,
+                std::fabs(error) <= closed_loop_goal ? "met" : "MISS", soft_text);
+    if (csv)
+      std::fprintf(csv, "%s,%.0f,%.0f,%.0f,%.0f,%.0f,%.0f,%.0f,%.0f,%.4f,%.0f\n",
+                   name.c_str(), p.filter, p.arithmetic, p.trig, p.conversions, p.compares,
+                   p.memory, predicted,
+                   measured, error, soft);
+    return true;
+  };
+  const mcu::Format formats[] = {mcu::Format::float32, mcu::Format::q16_16, mcu::Format::q1_31};
   bool any = false;
-  for (const auto& v : tilt_variants) {
-    for (const auto* pr : emulated) {
-      const std::string name = std::string(v.name) + "_" + mcu::to_string(pr->format);
-      const double measured = measured_step_cycles(json, name);
-      if (measured <= 0) continue;
-      double filter = 0;
-      const double predicted = predicted_tilt_cycles(v, *pr, &filter);
-      const double error = (predicted - measured) / measured;
-      std::printf("%-18s %14.0f %16.0f %16.0f %+8.1f%%\n", name.c_str(), filter, predicted,
-                  measured, 100.0 * error);
-      if (csv) std::fprintf(csv, "%s,%.0f,%.0f,%.0f,%.4f\n", name.c_str(), filter, predicted, measured, error);
-      any = true;
-    }
-  }
+  for (const auto& v : tilt_variants)
+    for (const auto f : formats)
+      any |= row(std::string(v.name) + "_" + mcu::to_string(f), predict_generic(v, f));
+  for (const auto f : {mcu::Format::float32, mcu::Format::q16_16})
+    any |= row(std::string("fast_ekf_") + mcu::to_string(f), predict_fast(f));
   if (csv) std::fclose(csv);
   if (!any) std::printf("   (no tilt variant in that file)\n");
   return any;
