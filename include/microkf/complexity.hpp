@@ -153,13 +153,23 @@ constexpr Ops eigen_product(count_t a, count_t b, count_t c,
 ///    Counted<double> (what the tests count): covariance kernels as triangle loops, finiteness
 ///    tests free (a classification per value).
 ///  - ieee: float and double themselves (detail::vectorised_products_v): the covariance kernels
-///    are full Eigen products whose lower triangle is mirrored, and every finiteness test is a
-///    reduction sum(v * 0) (one multiplication per value, one addition per value but one).
+///    (and S) are full Eigen products whose lower triangle is stored mirrored, and every
+///    finiteness test is a reduction sum(v * 0) (one multiplication per value, one addition per
+///    value but one); a step's result is tested on x and P's lower triangle.
 ///    On a core without SIMD (the Cortex-M0+, EIGEN_DONT_VECTORIZE) this is what a float filter
 ///    executes. Derived from the code; Counted cannot take this path, so it is not counted.
 ///  - fixed: q16_16, q1_31: triangle loops, and a division by a pivot is a division per value
 ///    instead of one reciprocal and a multiplication per value (detail::PivotDivider).
 enum class Arithmetic : std::uint8_t { floating, ieee, fixed };
+
+/// A product as the filter kernels form it (detail::kernel_product): on IEEE types Eigen's
+/// coefficient-based product at every size, i.e. the paper's count (plus a c for += / -=);
+/// elsewhere operator*, as eigen_product models it.
+constexpr Ops kernel_product(count_t a, count_t b, count_t c, Assign assign,
+                             Arithmetic arithmetic) noexcept {
+  if (arithmetic != Arithmetic::ieee) return eigen_product(a, b, c, assign);
+  return product(a, b, c) + (assign == Assign::construct ? Ops{} : Ops{a * c, 0, 0, 0});
+}
 
 /// Measurement update of the KF and EKF: FilterOptions::covariance_form and
 /// FilterOptions::sequential_update (with a diagonal R). With symmetrisation on (the default), an
@@ -261,24 +271,25 @@ constexpr Ops ldlt_forward(count_t m, count_t cols) noexcept {
   return Ops{cols * tri_strict(m), cols * tri_strict(m), 0, 0};
 }
 
-/// Ldlt::solve_in_place on `cols` columns: forward, divide by the pivots, backward.
+/// Ldlt::solve_in_place on `cols` columns: forward, divide by the pivots, backward. Floating:
+/// the factor's reciprocals, a multiply per value; fixed: a division per value.
 constexpr Ops ldlt_solve(count_t m, count_t cols, Arithmetic a) noexcept {
-  const Ops pivots = a == Arithmetic::fixed ? Ops{0, 0, m * cols, 0} : Ops{0, m * cols, m, 0};
+  const Ops pivots = a == Arithmetic::fixed ? Ops{0, 0, m * cols, 0} : Ops{0, m * cols, 0, 0};
   return ldlt_forward(m, cols) + pivots + ldlt_forward(m, cols);
 }
 
-/// Ldlt::quadratic_form: w = L^-1 y, then sum_i w_i (w_i / D_i) from T(0) with one pivot
-/// divider per D_i (detail::nis_term): floating, a reciprocal and two multiplies per term;
-/// fixed, a division and a multiply (in either of its two orders).
+/// Ldlt::quadratic_form: w = L^-1 y, then sum_i w_i (w_i / D_i) from T(0) with the factor's
+/// pivot dividers (detail::nis_term): floating, two multiplies per term (the reciprocals were
+/// computed by Ldlt::compute); fixed, a division and a multiply (in either of its two orders).
 constexpr Ops ldlt_quadratic_form(count_t m, Arithmetic a) noexcept {
-  return ldlt_forward(m, 1) + (a == Arithmetic::fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, m, 0});
+  return ldlt_forward(m, 1) + (a == Arithmetic::fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, 0, 0});
 }
 
 /// propagate_covariance (detail/covariance_kernels.hpp): FP = F P (an Eigen product), then the
 /// lower triangle of (FP) F^T + Q as Q_ij + sum_k FP_ik F_jk (n mul + n add per entry).
 /// IEEE types: the full product (FP) F^T, then + Q, then the mirror.
 constexpr Ops propagate_covariance(count_t n, Arithmetic a = Arithmetic::floating) noexcept {
-  if (a == Arithmetic::ieee) return eigen_product(n, n, n) + eigen_product(n, n, n) + sum(n, n);
+  if (a == Arithmetic::ieee) return product(n, n, n) + product(n, n, n) + sum(n, n);
   return eigen_product(n, n, n) + Ops{tri(n) * n, tri(n) * n, 0, 0};
 }
 
@@ -296,9 +307,10 @@ constexpr Ops update_covariance_symmetric(count_t n, count_t m, bool joseph,
                                           Arithmetic a = Arithmetic::floating) noexcept {
   if (a == Arithmetic::ieee) {
     // out = P; [W = -U; W += K S; out += W K^T;] out -= K U^T; mirror.
-    const Ops correction = eigen_product(n, m, n, Assign::subtract);
+    const Ops correction = kernel_product(n, m, n, Assign::subtract, a);
     if (!joseph) return correction;
-    return eigen_product(n, m, m, Assign::add) + eigen_product(n, m, n, Assign::add) + correction;
+    return kernel_product(n, m, m, Assign::add, a) + kernel_product(n, m, n, Assign::add, a) +
+           correction;
   }
   if (joseph) return Ops{n * m * m, n * m * m, 0, 0} + Ops{2 * m * tri(n), 2 * m * tri(n), 0, 0};
   return Ops{m * tri(n), m * tri(n), 0, 0};
@@ -328,15 +340,18 @@ constexpr Ops update_covariance_row(count_t n, bool joseph,
 /// batch_update, symmetric evaluation (m >= 2, or sequential not chosen).
 constexpr UpdateCost batch_update(count_t n, count_t m, bool joseph, Arithmetic a) noexcept {
   UpdateCost c;
-  // U = P H^T (Eigen product), lower triangle of S = R + H U, S = L D L^T.
-  c.innovation_covariance = eigen_product(n, n, m) + Ops{kernel::tri(m) * n, kernel::tri(m) * n, 0, 0} +
-                            kernel::ldlt_compute(m, a);
+  // U = P H^T (Eigen product), lower triangle of S = R + H U (IEEE: the full product H U,
+  // then + R), S = L D L^T.
+  const Ops s = a == Arithmetic::ieee ? product(m, n, m) + sum(m, m)
+                                      : Ops{kernel::tri(m) * n, kernel::tri(m) * n, 0, 0};
+  c.innovation_covariance =
+      kernel_product(n, n, m, Assign::construct, a) + s + kernel::ldlt_compute(m, a);
   c.statistics = kernel::ldlt_quadratic_form(m, a);            // NIS = y^T S^-1 y
-  c.gain = kernel::ldlt_solve(m, n, a);                     // S K^T = U^T on n columns
-  c.state_correction = eigen_product(n, m, 1, Assign::add);  // x += K y
+  c.gain = kernel::ldlt_solve(m, n, a);                     // K S = U, on n rows
+  c.state_correction = kernel_product(n, m, 1, Assign::add, a);  // x += K y
   c.covariance_correction = kernel::update_covariance_symmetric(n, m, joseph, a);
-  // all_finite(S), then all_finite(x+, P+) in linear_update.
-  c.checks = kernel::finiteness(m * m, a) + kernel::finiteness(n + n * n, a, 2);
+  // all_finite_lower(x+, P+) in linear_update.
+  c.checks = kernel::finiteness(n + kernel::tri(n), a, 2);
   return c;
 }
 
@@ -349,22 +364,22 @@ constexpr UpdateCost sequential_update(count_t n, count_t m, bool joseph, Arithm
   UpdateCost c;
   c.innovation = Ops{m * n, m * n, 0, 0};  // y'_r = y_r - h_r dx
   // s_r = R_rr + h_r u (n mul + n add), C_jr = 0 + h_j u (n mul + n add), and the batch S:
-  // S_jk = C_jk + sum_{i<k} C_ji (C_ki / s_i), (m^3 - m)/6 terms, each with its own pivot
-  // divider (floating: a reciprocal and a multiply; fixed: a division).
+  // S_jk = C_jk + sum_{i<k} C_ji (C_ki / s_i), (m^3 - m)/6 terms, divided by the rows' pivot
+  // dividers (floating: a multiply by the row's reciprocal; fixed: a division).
   const count_t terms = (m * m * m - m) / 6;
   c.innovation_covariance = Ops{m * n, m * n, 0, 0} + Ops{tri_strict(m) * n, tri_strict(m) * n, 0, 0} +
-                            (fixed ? Ops{terms, terms, terms, 0} : Ops{terms, 2 * terms, terms, 0});
+                            (fixed ? Ops{terms, terms, terms, 0} : Ops{terms, 2 * terms, 0, 0});
   // u = P h^T from T(0) (n^2 mul + n^2 add per row) and k = u / s.
   c.gain = m * Ops{n * n, n * n, 0, 0} + m * kernel::divide_by_pivot(n, a);
   c.statistics = fixed ? Ops{m, m, m, 0} : Ops{m, 2 * m, 0, 0};  // NIS += y' * div(y')
   c.state_correction = Ops{m * n, m * n, 0, 0} + sum(n, 1);      // dx += k y', then x + dx
   c.covariance_correction = m * kernel::update_covariance_row(n, joseph, a);
-  c.checks = kernel::finiteness(n + n * n, a, 2);  // all_finite(x+, P+) in linear_update
+  c.checks = kernel::finiteness(n + kernel::tri(n), a, 2);  // all_finite_lower(x+, P+)
   if (a == Arithmetic::ieee) {
     // Row products as Eigen expressions: u = P h^T (a product), C_jr = h_j . u and
     // y'_r -= h_r . dx as dot products (n-1 additions each), the latter skipped for row 0.
     c.innovation = Ops{(m - 1) * n, (m - 1) * n, 0, 0};
-    c.gain = m * eigen_product(n, n, 1) + m * kernel::divide_by_pivot(n, a);
+    c.gain = m * product(n, n, 1) + m * kernel::divide_by_pivot(n, a);
     c.innovation_covariance += Ops{-tri_strict(m), 0, 0, 0};
   }
   return c;
@@ -382,14 +397,14 @@ constexpr UpdateCost linear_update(count_t n, count_t m, UpdateForm form, Arithm
 // KalmanFilter (kalman_filter.hpp), default options (symmetric kernels).
 
 /// predict(F, Q) (p = 0) or predict(F, B, u, Q): x = F x (+ B u), P = F P F^T + Q, then
-/// all_finite(x, P).
+/// all_finite_lower(x, P).
 constexpr PredictCost kf_predict(count_t n, count_t p,
                                  Arithmetic a = Arithmetic::floating) noexcept {
   PredictCost c;
-  c.state = eigen_product(n, n, 1);
-  if (p > 0) c.state += eigen_product(n, p, 1, Assign::add);
+  c.state = kernel_product(n, n, 1, Assign::construct, a);
+  if (p > 0) c.state += kernel_product(n, p, 1, Assign::add, a);
   c.covariance = kernel::propagate_covariance(n, a);
-  c.checks = kernel::finiteness(n + n * n, a, 2);
+  c.checks = kernel::finiteness(n + kernel::tri(n), a, 2);  // all_finite_lower(x, P)
   return c;
 }
 
@@ -397,7 +412,7 @@ constexpr PredictCost kf_predict(count_t n, count_t p,
 constexpr UpdateCost kf_update(count_t n, count_t m, UpdateForm form = UpdateForm::joseph,
                                Arithmetic a = Arithmetic::floating) noexcept {
   UpdateCost c = linear_update(n, m, form, a);
-  c.innovation += eigen_product(m, n, 1, Assign::subtract);  // y = z; y -= H x
+  c.innovation += kernel_product(m, n, 1, Assign::subtract, a);  // y = z; y -= H x
   return c;
 }
 
@@ -529,12 +544,12 @@ constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic:
 // ExtendedKalmanFilter (extended_kalman_filter.hpp).
 
 /// predict(process, u, dt): all_finite(u), F = df/dx, x = f(x, u, dt), Q = noise(dt),
-/// P = F P F^T + Q, all_finite(x, P).
+/// P = F P F^T + Q, all_finite_lower(x, P).
 constexpr PredictCost ekf_predict(count_t n, count_t p = 0,
                                   Arithmetic a = Arithmetic::floating) noexcept {
   PredictCost c;
   c.covariance = kernel::propagate_covariance(n, a);
-  c.checks = kernel::finiteness(p, a) + kernel::finiteness(n + n * n, a, 2);
+  c.checks = kernel::finiteness(p, a) + kernel::finiteness(n + kernel::tri(n), a, 2);
   c.calls.f = 1;
   c.calls.f_jacobian = 1;
   c.calls.q = 1;

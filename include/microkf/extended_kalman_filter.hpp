@@ -23,6 +23,7 @@
 //   };
 #pragma once
 
+#include "microkf/detail/hot_step.hpp"
 #include "microkf/detail/scalar_ops.hpp"
 #include "microkf/kalman_filter.hpp"
 #include "microkf/scalar/overflow_flag.hpp"
@@ -66,14 +67,16 @@ public:
   /// Model-based predict. Status::invalid_input for a NaN/Inf in u or dt, or dt <= 0.
   template <class Process>
   Status predict(const Process& process, const Input& u, const T& dt) noexcept {
-    if (!detail::is_finite(dt) || !(dt > T(0)) || !detail::all_finite(u)) {
-      return Status::invalid_input;
-    }
-    detail::StepOverflowScope<T> scope;
-    const Eigen::Matrix<T, N, N> F = process.jacobian(this->x_, u, dt);  // at x_{k-1|k-1}
-    const State x = process.f(this->x_, u, dt);
-    const Eigen::Matrix<T, N, N> Q = process.noise(dt);
-    return this->commit_prediction(scope, x, F, Q);
+    return detail::hot_step<T>([&] {
+      if (!detail::is_finite(dt) || !(dt > T(0)) || !detail::all_finite(u)) {
+        return Status::invalid_input;
+      }
+      detail::StepOverflowScope<T> scope;
+      const Eigen::Matrix<T, N, N> F = process.jacobian(this->x_, u, dt);  // at x_{k-1|k-1}
+      const State x = process.f(this->x_, u, dt);
+      const Eigen::Matrix<T, N, N> Q = process.noise(dt);
+      return this->commit_prediction(scope, x, F, Q);
+    });
   }
 
   /// Model-based predict without input (Nu == 0).
@@ -87,7 +90,7 @@ public:
   template <class Sensor>
   UpdateResult<T, Sensor::rows> update(const Sensor& sensor,
                                        const Eigen::Matrix<T, Sensor::rows, 1>& z) noexcept {
-    return update_model<Sensor>(sensor, z, nullptr);
+    return detail::hot_step<T>([&] { return update_model<Sensor>(sensor, z, nullptr); });
   }
 
   /// As update(sensor, z), also returning the gain (see KalmanFilter::update).
@@ -95,7 +98,7 @@ public:
   UpdateResult<T, Sensor::rows> update(const Sensor& sensor,
                                        const Eigen::Matrix<T, Sensor::rows, 1>& z,
                                        Gain<Sensor::rows>& K) noexcept {
-    return update_model<Sensor>(sensor, z, &K);
+    return detail::hot_step<T>([&] { return update_model<Sensor>(sensor, z, &K); });
   }
 
 private:

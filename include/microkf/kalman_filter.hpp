@@ -14,6 +14,7 @@
 #include "microkf/detail/chi_square_gate.hpp"
 #include "microkf/detail/covariance_checks.hpp"
 #include "microkf/detail/covariance_kernels.hpp"
+#include "microkf/detail/hot_step.hpp"
 #include "microkf/detail/linear_update.hpp"
 #include "microkf/detail/scalar_ops.hpp"
 #include "microkf/filter_options.hpp"
@@ -74,18 +75,22 @@ public:
 
   /// x = F x, P = F P F^T + Q.
   Status predict(const Transition& F, const ProcessNoise& Q) noexcept {
-    detail::StepOverflowScope<T> scope;
-    const State x = F * x_;
-    return commit_prediction(scope, x, F, Q);
+    return detail::hot_step<T>([&] {
+      detail::StepOverflowScope<T> scope;
+      const State x = detail::kernel_product(F, x_);
+      return commit_prediction(scope, x, F, Q);
+    });
   }
 
   /// x = F x + B u, P = F P F^T + Q. Status::invalid_input if u has a NaN or infinity.
   Status predict(const Transition& F, const InputMatrix& B, const Input& u,
                  const ProcessNoise& Q) noexcept {
-    detail::StepOverflowScope<T> scope;  // NaN/Inf in u reaches x: commit_prediction checks
-    State x = F * x_;
-    if constexpr (Nu > 0) x.noalias() += B * u;
-    return commit_prediction(scope, x, F, Q);
+    return detail::hot_step<T>([&] {
+      detail::StepOverflowScope<T> scope;  // NaN/Inf in u reaches x: commit_prediction checks
+      State x = detail::kernel_product(F, x_);
+      if constexpr (Nu > 0) x.noalias() += detail::kernel_product(B, u);
+      return commit_prediction(scope, x, F, Q);
+    });
   }
 
   /// Measurement update with an Mz-row measurement z = H x + v, v ~ N(0, R).
@@ -95,7 +100,7 @@ public:
   template <int Mz>
   UpdateResult<T, Mz> update(const Eigen::Matrix<T, Mz, N>& H, const Eigen::Matrix<T, Mz, Mz>& R,
                              const Eigen::Matrix<T, Mz, 1>& z) noexcept {
-    return update_impl<Mz>(H, R, z, nullptr);
+    return detail::hot_step<T>([&] { return update_impl<Mz>(H, R, z, nullptr); });
   }
 
   /// As update(H, R, z), and also returns the gain K. With the sequential option and Mz > 1
@@ -103,7 +108,7 @@ public:
   template <int Mz>
   UpdateResult<T, Mz> update(const Eigen::Matrix<T, Mz, N>& H, const Eigen::Matrix<T, Mz, Mz>& R,
                              const Eigen::Matrix<T, Mz, 1>& z, Gain<Mz>& K) noexcept {
-    return update_impl<Mz>(H, R, z, &K);
+    return detail::hot_step<T>([&] { return update_impl<Mz>(H, R, z, &K); });
   }
 
 protected:
@@ -117,7 +122,7 @@ protected:
     {
       detail::StepOverflowScope<T> scope;
       y = z;
-      y.noalias() -= H * x_;
+      y.noalias() -= detail::kernel_product(H, x_);
       if (scope.saturated()) {
         UpdateResult<T, Mz> r;
         r.status = Status::saturated;
@@ -142,7 +147,7 @@ protected:
       r.status = Status::not_positive_definite;
     if (r.status == Status::ok) {
       x_ = out.x;
-      P_ = out.P;
+      store_P(out.P);
     }
     return r;
   }
@@ -152,11 +157,22 @@ protected:
     Covariance P;
     detail::propagate_covariance<T, N>(F, P_, Q, options_.symmetrize, P);
     if (scope.saturated()) return Status::saturated;
-    if (!detail::all_finite(x, P)) return Status::invalid_input;
+    if (!(options_.symmetrize ? detail::all_finite_lower(x, P) : detail::all_finite(x, P))) {
+      return Status::invalid_input;
+    }
     if (detail::has_negative_variance(P)) return Status::not_positive_definite;
     x_ = x;
-    P_ = P;
+    store_P(P);
     return Status::ok;
+  }
+
+  /// Commits a step's covariance: with symmetrisation on, its lower triangle, mirrored.
+  void store_P(const Covariance& P) noexcept {
+    if (options_.symmetrize) {
+      detail::store_lower_mirrored(P_, P);
+    } else {
+      P_ = P;
+    }
   }
 
   /// With symmetrisation on, only P's lower triangle is ever read: store it mirrored.

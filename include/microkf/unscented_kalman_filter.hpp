@@ -47,6 +47,7 @@
 
 #include "microkf/detail/chi_square_gate.hpp"
 #include "microkf/detail/covariance_checks.hpp"
+#include "microkf/detail/hot_step.hpp"
 #include "microkf/detail/scalar_ops.hpp"
 #include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/unscented_inverse.hpp"
@@ -181,6 +182,13 @@ public:
   template <class Process>
   Status predict(const Process& process, const Input& u, const T& dt,
                  PredictTrace* trace = nullptr) {
+    return detail::hot_step<T>([&] { return predict_model(process, u, dt, trace); });
+  }
+
+private:
+  /// The body of predict(process, u, dt, trace).
+  template <class Process>
+  Status predict_model(const Process& process, const Input& u, const T& dt, PredictTrace* trace) {
     if (!(dt > T(0)) || !finite(dt) || !all_finite(u)) return Status::invalid_input;
     StepOverflow overflow;
     const Covariance q = process.noise(dt);
@@ -216,15 +224,16 @@ public:
     return Status::ok;
   }
 
+public:
   /// Linear predict x = F x, P = (F P) F^T + Q.
   Status predict(const TransitionMatrix& F, const Covariance& Q) {
-    return linear_predict(F, nullptr, nullptr, Q);
+    return detail::hot_step<T>([&] { return linear_predict(F, nullptr, nullptr, Q); });
   }
 
   /// Linear predict with input: x = F x + B u, P = (F P) F^T + Q.
   Status predict(const TransitionMatrix& F, const InputMatrix& B, const Input& u,
                  const Covariance& Q) {
-    return linear_predict(F, &B, &u, Q);
+    return detail::hot_step<T>([&] { return linear_predict(F, &B, &u, Q); });
   }
 
   // ---- update ------------------------------------------------------------------------------
@@ -235,6 +244,15 @@ public:
   UpdateResult<T, Measurement::rows> update(
       const Measurement& measurement, const Eigen::Matrix<T, Measurement::rows, 1>& z,
       UpdateTrace<Measurement::rows>* trace = nullptr) {
+    return detail::hot_step<T>([&] { return update_model(measurement, z, trace); });
+  }
+
+private:
+  /// The body of update(measurement, z, trace).
+  template <class Measurement>
+  UpdateResult<T, Measurement::rows> update_model(const Measurement& measurement,
+                                                  const Eigen::Matrix<T, Measurement::rows, 1>& z,
+                                                  UpdateTrace<Measurement::rows>* trace) {
     constexpr int Mz = Measurement::rows;
     using Vz = Eigen::Matrix<T, Mz, 1>;
     using Mzz = Eigen::Matrix<T, Mz, Mz>;

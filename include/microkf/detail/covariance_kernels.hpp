@@ -1,7 +1,9 @@
 // Covariance propagation and covariance-update kernels shared by the KF and EKF.
 //
 // Each kernel has two evaluations, chosen by FilterOptions::symmetrize:
-// - symmetric: only the lower triangle of the result is computed and then mirrored. P stays
+// - symmetric: the result is the lower triangle of `out`; its upper triangle is left unmirrored
+//   (IEEE types compute the full product, the triangle loops leave it unwritten) and the filter
+//   stores the result with store_lower_mirrored (scalar_ops.hpp, which says why). P stays
 //   exactly symmetric (so P H^T == (H P)^T holds bit for bit, which the update kernels rely
 //   on) and the second product of F P F^T costs n^2 (n+1)/2 instead of n^3 multiplies.
 // - full: the textbook products in FilterPy's association, for reproducing it to round-off.
@@ -21,11 +23,10 @@ template <class T, int N>
 void propagate_covariance(const Eigen::Matrix<T, N, N>& F, const Eigen::Matrix<T, N, N>& P,
                           const Eigen::Matrix<T, N, N>& Q, bool symmetric,
                           Eigen::Matrix<T, N, N>& out) noexcept {
-  const Eigen::Matrix<T, N, N> FP = F * P;
+  const Eigen::Matrix<T, N, N> FP = kernel_product(F, P);
   if (symmetric && vectorised_products_v<T>) {
-    out.noalias() = FP * F.transpose();
+    out.noalias() = kernel_product(FP, F.transpose());
     out += Q;
-    mirror_lower(out);
   } else if (symmetric) {
     for (Eigen::Index j = 0; j < N; ++j) {
       for (Eigen::Index i = j; i < N; ++i) {
@@ -34,7 +35,6 @@ void propagate_covariance(const Eigen::Matrix<T, N, N>& F, const Eigen::Matrix<T
         out.coeffRef(i, j) = s;
       }
     }
-    mirror_lower(out);
   } else {
     out.noalias() = FP * F.transpose();  // (F P) F^T, as numpy.dot(numpy.dot(F, P), F.T)
     out += Q;
@@ -63,11 +63,10 @@ void update_covariance(const Eigen::Matrix<T, N, N>& P, const Eigen::Matrix<T, M
     out = P;
     if (joseph) {
       Eigen::Matrix<T, N, Mz> W = -U;
-      W.noalias() += K * S;
-      out.noalias() += W * K.transpose();
+      W.noalias() += kernel_product(K, S);
+      out.noalias() += kernel_product(W, K.transpose());
     }
-    out.noalias() -= K * U.transpose();
-    mirror_lower(out);
+    out.noalias() -= kernel_product(K, U.transpose());
     return;
   }
   if (options.symmetrize) {
@@ -98,7 +97,6 @@ void update_covariance(const Eigen::Matrix<T, N, N>& P, const Eigen::Matrix<T, M
         }
       }
     }
-    mirror_lower(out);
     return;
   }
   // Full evaluation, FilterPy's association: I_KH = I - K H; P = (I_KH P) I_KH^T + (K R) K^T.
@@ -132,10 +130,11 @@ void update_covariance(const Eigen::Matrix<T, N, N>& P, const Eigen::Matrix<T, M
 /// In-place covariance update for one scalar measurement row (sequential processing).
 /// u = P h^T, s = h u + r, k = u / s. Joseph: P + w k^T - k u^T with w = k s - u (the m = 1
 /// case of update_covariance); short: P - k u^T. Symmetric evaluation only: the sequential
-/// path is taken only with symmetrize on.
+/// path is taken only with symmetrize on. `mirror`: mirror P's lower triangle for a next row
+/// to read; after the last row the filter stores it with store_lower_mirrored instead.
 template <class T, int N>
 void update_covariance_row(const Eigen::Matrix<T, N, 1>& u, const T& s,
-                           const Eigen::Matrix<T, N, 1>& k, bool joseph,
+                           const Eigen::Matrix<T, N, 1>& k, bool joseph, bool mirror,
                            Eigen::Matrix<T, N, N>& P) noexcept {
   if constexpr (vectorised_products_v<T>) {
     if (joseph) {
@@ -144,7 +143,12 @@ void update_covariance_row(const Eigen::Matrix<T, N, 1>& u, const T& s,
       P.noalias() += w * k.transpose();
     }
     P.noalias() -= k * u.transpose();
-    mirror_lower(P);
+    if (mirror) {
+      // Not mirror_lower(P): the next row reads P in vector loads (scalar_ops.hpp,
+      // store_lower_mirrored, says why).
+      const Eigen::Matrix<T, N, N> full = P;
+      store_lower_mirrored(P, full);
+    }
     return;
   }
   if (joseph) {
@@ -162,7 +166,7 @@ void update_covariance_row(const Eigen::Matrix<T, N, 1>& u, const T& s,
       }
     }
   }
-  mirror_lower(P);
+  if (mirror) mirror_lower(P);
 }
 
 } // namespace detail

@@ -17,6 +17,8 @@
 
 #include <Eigen/Core>
 
+#include <type_traits>
+
 namespace microkf {
 namespace detail {
 
@@ -64,8 +66,15 @@ UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::M
   UpdateResult<T, Mz> r;
   r.innovation = y;
   r.log_likelihood = log_likelihood_not_computed<T>();
-  const Eigen::Matrix<T, N, Mz> U = P * H.transpose();
-  if (options.symmetrize) {
+  const Eigen::Matrix<T, N, Mz> U = kernel_product(P, H.transpose());
+  if (options.symmetrize && vectorised_products_v<T>) {
+    // IEEE types: the full product (FilterPy's association, H (P H^T) + R), whose lower
+    // triangle is the result; r.S gets it mirrored.
+    Eigen::Matrix<T, Mz, Mz> S;
+    S.noalias() = kernel_product(H, U);
+    S += R;
+    store_lower_mirrored(r.S, S);
+  } else if (options.symmetrize) {
     for (Eigen::Index j = 0; j < Mz; ++j) {
       for (Eigen::Index i = j; i < Mz; ++i) {
         T s = R.coeff(i, j);
@@ -91,11 +100,10 @@ UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::M
     r.status = Status::rejected_by_gate;
     return r;
   }
-  Eigen::Matrix<T, Mz, N> Kt = U.transpose();
-  f.solve_in_place(Kt);  // S K^T = (P H^T)^T, i.e. K = P H^T S^-1 (S symmetric)
-  const Eigen::Matrix<T, N, Mz> K = Kt.transpose();
+  Eigen::Matrix<T, N, Mz> K = U;
+  f.solve_right_in_place(K);  // K S = P H^T, i.e. K = P H^T S^-1
   out.x = x;
-  out.x.noalias() += K * y;
+  out.x.noalias() += kernel_product(K, y);
   update_covariance<T, N, Mz>(P, H, R, U, r.S, K, options, out.P);
   if (gain != nullptr) *gain = K;
   r.status = Status::ok;
@@ -126,13 +134,15 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   out.P = P;
   Eigen::Matrix<T, N, 1> dx = Eigen::Matrix<T, N, 1>::Zero();
   Eigen::Matrix<T, Mz, 1> pivots;
+  PivotDivider<T> pivot_div[Mz];  // one reciprocal per row on floating types, reused for S
   Eigen::Matrix<T, Mz, Mz> C;  // lower: C_ji = h_j P^(i-1) h_i^T (C_ii = s_i includes R_ii)
   T nis = T(0);
+  Status status = Status::ok;  // float and double: the first row that failed
   for (Eigen::Index row = 0; row < Mz; ++row) {
     Eigen::Matrix<T, N, 1> u;
     T s = R.coeff(row, row);
     if constexpr (vectorised_products_v<T>) {
-      u.noalias() = out.P * H.row(row).transpose();
+      u.noalias() = kernel_product(out.P, H.row(row).transpose());
       s += H.row(row).dot(u);
     } else {
       for (Eigen::Index i = 0; i < N; ++i) {
@@ -142,13 +152,16 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
       }
       for (Eigen::Index k = 0; k < N; ++k) s = s + H.coeff(row, k) * u.coeff(k);
     }
-    if (!is_finite(s)) {
-      r.status = Status::invalid_input;
-      r.S.setZero();
-      return r;
-    }
-    if (!is_positive_pivot(s)) {
-      r.status = Status::not_positive_definite;
+    const Status row_status = !is_finite(s)            ? Status::invalid_input
+                              : !is_positive_pivot(s) ? Status::not_positive_definite
+                                                      : Status::ok;
+    if constexpr (std::is_floating_point_v<T>) {
+      // Keep the first failing row's verdict and go on (as Ldlt::compute does, to keep the
+      // row loop free of early exits, which lets the compiler unroll it); IEEE arithmetic on a
+      // bad pivot is defined, and nothing computed here is committed.
+      status = status == Status::ok ? row_status : status;
+    } else if (row_status != Status::ok) {
+      r.status = row_status;
       r.S.setZero();
       return r;
     }
@@ -166,15 +179,21 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
       }
       for (Eigen::Index k = 0; k < N; ++k) yr = yr - H.coeff(row, k) * dx.coeff(k);
     }
-    const PivotDivider<T> div(s);
+    pivot_div[row] = PivotDivider<T>(s);
+    const PivotDivider<T>& div = pivot_div[row];
     Eigen::Matrix<T, N, 1> k;
     for (Eigen::Index i = 0; i < N; ++i) k.coeffRef(i) = div(u.coeff(i));
     nis = without_overflow_flag<T>([&] { return nis + nis_term(yr, s, div); });
     for (Eigen::Index i = 0; i < N; ++i) dx.coeffRef(i) = dx.coeff(i) + k.coeff(i) * yr;
-    update_covariance_row<T, N>(u, s, k, joseph, out.P);
+    update_covariance_row<T, N>(u, s, k, joseph, row + 1 < Mz, out.P);
     if constexpr (Mz == 1) {
-      if (gain != nullptr) gain->col(0) = k;
+      if (gain != nullptr && status == Status::ok) gain->col(0) = k;
     }
+  }
+  if (status != Status::ok) {
+    r.status = status;
+    r.S.setZero();
+    return r;
   }
   if constexpr (Mz != 1) {
     if (gain != nullptr) gain->setZero();
@@ -183,10 +202,7 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   for (Eigen::Index kk = 0; kk < Mz; ++kk) {
     for (Eigen::Index j = kk; j < Mz; ++j) {
       T s = C.coeff(j, kk);
-      for (Eigen::Index i = 0; i < kk; ++i) {
-        const PivotDivider<T> div(pivots.coeff(i));
-        s = s + C.coeff(j, i) * div(C.coeff(kk, i));
-      }
+      for (Eigen::Index i = 0; i < kk; ++i) s = s + C.coeff(j, i) * pivot_div[i](C.coeff(kk, i));
       r.S.coeffRef(j, kk) = s;
     }
   }
@@ -203,7 +219,8 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
 }
 
 /// Chooses the update path and applies the checks every filter shares. On Status::ok the
-/// posterior is in `out`; the caller commits it.
+/// posterior is in `out`; the caller commits it (with symmetrisation on, out.P's lower
+/// triangle: store_lower_mirrored).
 template <class T, int N, int Mz>
 UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P,
                                   const Eigen::Matrix<T, Mz, N>& H,
@@ -220,7 +237,7 @@ UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::
   if (r.status == Status::ok) {
     if (scope.saturated()) {
       r.status = Status::saturated;
-    } else if (!all_finite(out.x, out.P)) {
+    } else if (!(options.symmetrize ? all_finite_lower(out.x, out.P) : all_finite(out.x, out.P))) {
       r.status = Status::invalid_input;
     }
   } else if (r.status == Status::rejected_by_gate && scope.saturated()) {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <type_traits>
+#include <utility>
 
 namespace microkf {
 namespace detail {
@@ -22,6 +23,8 @@ namespace detail {
 template <class T>
 class PivotDivider {
 public:
+  /// A placeholder, to be assigned a pivot's divider before use.
+  PivotDivider() noexcept : value_(T(0)) {}
   explicit PivotDivider(const T& d) noexcept : value_(is_fixed_point_v<T> ? d : T(1) / d) {}
   T operator()(const T& x) const noexcept {
     if constexpr (is_fixed_point_v<T>) {
@@ -111,6 +114,20 @@ bool is_positive_pivot(const T& d) noexcept {
 template <class T>
 inline constexpr bool vectorised_products_v = std::is_floating_point_v<T>;
 
+/// The product a b as the filter kernels form it. On the IEEE types Eigen's coefficient-based
+/// ("lazy") product at every size: a fixed-size product of 8 or more rows or depth otherwise
+/// goes through Eigen's blocked GEMM/GEMV kernels, built for large dynamic matrices, whose
+/// packing and blocking took a 9-state predict 1.8 times as long on a host (docs/host_speed.md).
+/// Elsewhere (fixed point, wrappers) operator*, whose counts complexity::eigen_product models.
+template <class A, class B>
+auto kernel_product(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) noexcept {
+  if constexpr (vectorised_products_v<typename A::Scalar>) {
+    return a.lazyProduct(b);
+  } else {
+    return a * b;
+  }
+}
+
 /// The saturation watch of one filter step: an OverflowScope on fixed point, nothing on
 /// floating types (which never raise the flag), so a float step touches no thread-local state.
 template <class T, bool Fixed = is_fixed_point_v<T>>
@@ -132,6 +149,54 @@ template <class Derived>
 void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {
   for (Eigen::Index j = 1; j < a.cols(); ++j) {
     for (Eigen::Index i = 0; i < j; ++i) a.coeffRef(i, j) = a.coeff(j, i);
+  }
+}
+
+/// dst = the lower triangle of src, mirrored (src's upper triangle is not read). dst must not
+/// alias src.
+///
+/// The symmetric kernels leave their result's upper triangle unmirrored and the filters store
+/// the result with this, instead of mirroring the temporary in place and copying it: writing
+/// the upper triangle element by element into a matrix that is then read back in full-width
+/// vector loads stalls the load on every x86 and ARM core (a store-to-load forwarding
+/// failure), which on a 2-state filter costs as much as the step's arithmetic. Here the
+/// temporary is only read.
+template <class T, int N>
+void store_lower_mirrored(Eigen::Matrix<T, N, N>& dst, const Eigen::Matrix<T, N, N>& src) noexcept {
+  for (Eigen::Index j = 0; j < N; ++j) {
+    for (Eigen::Index i = 0; i < N; ++i) dst.coeffRef(i, j) = i >= j ? src.coeff(i, j) : src.coeff(j, i);
+  }
+}
+
+/// Sum of v * 0 over the lower triangle of P, column by column: column j's entries on and
+/// below the diagonal are contiguous (column-major), so each is one fixed-size segment that
+/// Eigen reduces with vector instructions.
+template <class T, int N, int... J>
+T lower_times_zero_sum(const Eigen::Matrix<T, N, N>& P, std::integer_sequence<int, J...>) noexcept {
+  return ((P.col(J).template tail<N - J>().array() * T(0)).sum() + ...);
+}
+
+/// all_finite(x) and every coefficient of P's lower triangle finite (P's upper triangle is not
+/// read: with symmetrisation on it is the mirror of the lower one, or not yet written). On IEEE
+/// types the reduction sum(v * 0) over the n + n(n+1)/2 values, as all_finite, vectorised by
+/// columns of the triangle.
+template <class T, int N>
+bool all_finite_lower(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P) noexcept {
+  if constexpr (is_fixed_point_v<T>) {
+    (void)x;
+    (void)P;
+    return true;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    const T s = (x.array() * T(0)).sum() + lower_times_zero_sum(P, std::make_integer_sequence<int, N>{});
+    return s == s;
+  } else {
+    if (!all_finite(x)) return false;
+    for (Eigen::Index j = 0; j < N; ++j) {
+      for (Eigen::Index i = j; i < N; ++i) {
+        if (!ScalarTraits<T>::is_finite(P.coeff(i, j))) return false;
+      }
+    }
+    return true;
   }
 }
 

@@ -79,11 +79,14 @@ void weighted_covariance(const Eigen::Matrix<T, R, C>& y, const Eigen::Matrix<T,
   for (int i = 1; i < C; ++i)
     for (int k = 0; k < R; ++k)
       for (int j = 0; j < R; ++j) acc(j, k) = acc(j, k) + y(j, i) * wy(k, i);
+  // Symmetric: each upper entry is its lower twin's sum, formed from acc and noise rather than
+  // copied inside cov after the fact; a copy within cov would make the caller's full-width
+  // reads of cov wait for those narrow stores (a store-to-load forwarding stall).
   for (int k = 0; k < R; ++k)
-    for (int j = 0; j < R; ++j) cov(j, k) = acc(j, k) + noise(j, k);
-  if (symmetric)
-    for (int k = 0; k < R; ++k)
-      for (int j = k + 1; j < R; ++j) cov(k, j) = cov(j, k);
+    for (int j = 0; j < R; ++j) {
+      const bool mirrored = symmetric && j < k;
+      cov(j, k) = mirrored ? acc(k, j) + noise(k, j) : acc(j, k) + noise(j, k);
+    }
 }
 
 /// Pxz_jk = sum_i Wc_i (dx_ji dz_ki).
