@@ -2,6 +2,7 @@
 // filter written here, in the same run, in double and float, for
 //   kf_n2_m1_p1   linear KF, constant velocity with an acceleration input
 //   kf_n4_m2_p0   linear KF, 2D constant velocity, position measurements, correlated R
+//   kf_n9_m3_p0   linear KF, 3D constant acceleration, position measurements, diagonal R
 //   ekf_range     EKF, 2D constant velocity seen by a range-bearing sensor (n = 4, m = 2)
 //   ekf_tilt      EKF, tilt and gyro bias from a gyro input and a 2-axis accelerometer
 //                 (n = 2, m = 2, p = 1), diagonal R
@@ -19,7 +20,9 @@
 // optimised away, and both implementations must agree to 1e-6 (double) / 1e-2 (float)
 // relative on the final state, so both compute the same thing.
 //
-// Usage: bench_kf [seconds per round, default 0.1] [csv file]
+// Usage: bench_kf [seconds per round, default 0.1] [csv file, or - for none] [case filter]
+// (the filter keeps the cases whose "case/scalar/variant" name contains it, e.g. kf_n2 or
+// /double/default).
 #include <microkf/extended_kalman_filter.hpp>
 #include <microkf/kalman_filter.hpp>
 
@@ -145,10 +148,16 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-/// Alternates microkf and textbook rounds; checks both end in the same state.
+/// Substring of "case/scalar/variant" that selects the cases to run (empty: all).
+std::string case_filter;
+
+/// Alternates microkf and textbook rounds; checks both end in the same state. A case the
+/// filter leaves out is returned with negative times and not reported.
 template <class Mk, class Tb, class StateOf>
 Row compare(const char* name, const char* scalar, const char* variant, Mk&& mk, Tb&& tb,
             StateOf&& final_states, double seconds, double rel) {
+  const std::string full = std::string(name) + "/" + scalar + "/" + variant;
+  if (full.find(case_filter) == std::string::npos) return Row{name, scalar, variant, -1, -1, 0};
   std::vector<double> a, b, ratio;
   for (int round = 0; round < 7; ++round) {
     a.push_back(time_ns_per_step(mk, seconds));
@@ -284,6 +293,57 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     rows.push_back(compare("kf_n4_m2_p0", scalar, variant_name[variant ? 2 : 0], run_mk, run_tb,
                            [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
   }
+  // -- kf_n9_m3_p0: 3D constant acceleration (position, velocity, acceleration per axis), the
+  //    three positions measured with a diagonal R ---------------------------------------------
+  for (int variant = 0; variant < 3; ++variant) {
+    using KF = microkf::KalmanFilter<T, 9, 3>;
+    const T dt = T(0.1);
+    typename KF::Transition F = KF::Transition::Identity();
+    typename KF::ProcessNoise Q = KF::ProcessNoise::Zero();
+    Eigen::Matrix<T, 3, 9> H = Eigen::Matrix<T, 3, 9>::Zero();
+    for (int axis = 0; axis < 3; ++axis) {
+      const int i = 3 * axis;
+      F(i, i + 1) = F(i + 1, i + 2) = dt;
+      F(i, i + 2) = T(0.5) * dt * dt;
+      Q(i, i) = T(1e-6);
+      Q(i + 1, i + 1) = T(1e-4);
+      Q(i + 2, i + 2) = T(1e-2);
+      H(axis, i) = T(1);
+    }
+    const Eigen::Matrix<T, 3, 3> R = Eigen::Matrix<T, 3, 1>(T(0.25), T(0.36), T(0.16)).asDiagonal();
+    std::vector<Eigen::Matrix<T, 3, 1>> z(steps);
+    for (int k = 0; k < steps; ++k) {
+      const double t = 0.1 * k;
+      z[k] = Eigen::Matrix<T, 3, 1>(T(0.5 * t * t + 0.5 * rng.normal()), T(2.0 * t + 0.6 * rng.normal()),
+                                    T(-t + 0.4 * rng.normal()));
+    }
+    const typename KF::State x0 = KF::State::Zero();
+    const typename KF::Covariance P0 = KF::Covariance::Identity();
+    microkf::FilterOptions o;
+    o.sequential_update = variant == 1;
+    if (variant == 2) o.covariance_form = microkf::CovarianceForm::short_form;
+    KF mk(x0, P0, o);
+    Textbook<T, 9> tb{x0, P0};
+    auto run_mk = [&] {
+      mk.reset(x0, P0);
+      for (int k = 0; k < steps; ++k) {
+        mk.predict(F, Q);
+        mk.update(H, R, z[k]);
+        sink = sink + double(mk.x()(0));
+      }
+    };
+    auto run_tb = [&] {
+      tb.x = x0;
+      tb.P = P0;
+      for (int k = 0; k < steps; ++k) {
+        tb.predict(F, Q);
+        tb.template update<3>(H, R, z[k]);
+        sink = sink + double(tb.x(0));
+      }
+    };
+    rows.push_back(compare("kf_n9_m3_p0", scalar, variant_name[variant], run_mk, run_tb,
+                           [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
+  }
   // -- ekf_range ------------------------------------------------------------------------------
   for (int variant = 0; variant < 3; ++variant) {
     using EKF = microkf::ExtendedKalmanFilter<T, 4, 2>;
@@ -389,16 +449,20 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 0.1;
-  std::vector<Row> rows;
-  bench_scalar<double>("double", seconds, 1e-6, rows);
-  bench_scalar<float>("float", seconds, 1e-2, rows);
+  if (argc > 3) case_filter = argv[3];
+  std::vector<Row> all, rows;
+  bench_scalar<double>("double", seconds, 1e-6, all);
+  bench_scalar<float>("float", seconds, 1e-2, all);
+  for (const Row& r : all) {
+    if (r.microkf_ns >= 0) rows.push_back(r);
+  }
   std::printf("%-12s %-7s %-11s %12s %12s %8s\n", "case", "scalar", "microkf", "microkf_ns",
               "textbook_ns", "speedup");
   for (const Row& r : rows) {
     std::printf("%-12s %-7s %-11s %12.1f %12.1f %7.2fx\n", r.name.c_str(), r.scalar.c_str(),
                 r.variant.c_str(), r.microkf_ns, r.textbook_ns, r.speedup);
   }
-  if (argc > 2) {
+  if (argc > 2 && std::string(argv[2]) != "-") {
     std::FILE* f = std::fopen(argv[2], "w");
     if (f == nullptr) return 1;
     std::fprintf(f, "case,scalar,microkf_variant,microkf_ns,textbook_ns,speedup\n");
