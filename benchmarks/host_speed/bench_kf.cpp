@@ -200,6 +200,39 @@ struct Lcg {
 /// (diagonal R only), and the short covariance form (the textbook's own form).
 const char* const variant_name[3] = {"default", "sequential", "short"};
 
+/// A linear KF case without input: microkf with options `o` against the textbook, both
+/// replaying x0, P0 then predict(F, Q), update(H, R, z[k]) for every k.
+template <class T, int N, int M>
+Row compare_linear_kf(const char* name, const char* scalar, const char* variant,
+                      const microkf::FilterOptions& o, const Eigen::Matrix<T, N, N>& F,
+                      const Eigen::Matrix<T, N, N>& Q, const Eigen::Matrix<T, M, N>& H,
+                      const Eigen::Matrix<T, M, M>& R,
+                      const std::vector<Eigen::Matrix<T, M, 1>>& z,
+                      const Eigen::Matrix<T, N, 1>& x0, const Eigen::Matrix<T, N, N>& P0,
+                      double seconds, double rel) {
+  microkf::KalmanFilter<T, N, M> mk(x0, P0, o);
+  Textbook<T, N> tb{x0, P0};
+  auto run_mk = [&] {
+    mk.reset(x0, P0);
+    for (int k = 0; k < steps; ++k) {
+      mk.predict(F, Q);
+      mk.update(H, R, z[k]);
+      sink = sink + double(mk.x()(0));
+    }
+  };
+  auto run_tb = [&] {
+    tb.x = x0;
+    tb.P = P0;
+    for (int k = 0; k < steps; ++k) {
+      tb.predict(F, Q);
+      tb.template update<M>(H, R, z[k]);
+      sink = sink + double(tb.x(0));
+    }
+  };
+  return compare(name, scalar, variant, run_mk, run_tb,
+                 [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel);
+}
+
 template <class T>
 void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Row>& rows) {
   Lcg rng;
@@ -271,27 +304,8 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     const typename KF::Covariance P0 = KF::Covariance::Identity() * T(4);
     microkf::FilterOptions o;
     if (variant == 1) o.covariance_form = microkf::CovarianceForm::short_form;
-    KF mk(x0, P0, o);
-    Textbook<T, 4> tb{x0, P0};
-    auto run_mk = [&] {
-      mk.reset(x0, P0);
-      for (int k = 0; k < steps; ++k) {
-        mk.predict(F, Q);
-        mk.update(H, R, z[k]);
-        sink = sink + double(mk.x()(0));
-      }
-    };
-    auto run_tb = [&] {
-      tb.x = x0;
-      tb.P = P0;
-      for (int k = 0; k < steps; ++k) {
-        tb.predict(F, Q);
-        tb.template update<2>(H, R, z[k]);
-        sink = sink + double(tb.x(0));
-      }
-    };
-    rows.push_back(compare("kf_n4_m2_p0", scalar, variant_name[variant ? 2 : 0], run_mk, run_tb,
-                           [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
+    rows.push_back(compare_linear_kf<T, 4, 2>("kf_n4_m2_p0", scalar, variant_name[variant ? 2 : 0],
+                                              o, F, Q, H, R, z, x0, P0, seconds, rel));
   }
   // -- kf_n9_m3_p0: 3D constant acceleration (position, velocity, acceleration per axis), the
   //    three positions measured with a diagonal R ---------------------------------------------
@@ -322,27 +336,8 @@ void bench_scalar(const char* scalar, double seconds, double rel, std::vector<Ro
     microkf::FilterOptions o;
     o.sequential_update = variant == 1;
     if (variant == 2) o.covariance_form = microkf::CovarianceForm::short_form;
-    KF mk(x0, P0, o);
-    Textbook<T, 9> tb{x0, P0};
-    auto run_mk = [&] {
-      mk.reset(x0, P0);
-      for (int k = 0; k < steps; ++k) {
-        mk.predict(F, Q);
-        mk.update(H, R, z[k]);
-        sink = sink + double(mk.x()(0));
-      }
-    };
-    auto run_tb = [&] {
-      tb.x = x0;
-      tb.P = P0;
-      for (int k = 0; k < steps; ++k) {
-        tb.predict(F, Q);
-        tb.template update<3>(H, R, z[k]);
-        sink = sink + double(tb.x(0));
-      }
-    };
-    rows.push_back(compare("kf_n9_m3_p0", scalar, variant_name[variant], run_mk, run_tb,
-                           [&](double& d, double& s) { deviation(mk.x(), tb.x, d, s); }, seconds, rel));
+    rows.push_back(compare_linear_kf<T, 9, 3>("kf_n9_m3_p0", scalar, variant_name[variant], o, F, Q,
+                                              H, R, z, x0, P0, seconds, rel));
   }
   // -- ekf_range ------------------------------------------------------------------------------
   for (int variant = 0; variant < 3; ++variant) {
