@@ -55,16 +55,16 @@ public:
                const FilterOptions& options = FilterOptions{}) noexcept
       : x_(x0), P_(P0) {
     set_options(options);
-    store_external_P(P0);
+    store_P(P0);
   }
 
   const State& x() const noexcept { return x_; }
   const Covariance& P() const noexcept { return P_; }
   void set_x(const State& x) noexcept { x_ = x; }
-  void set_P(const Covariance& P) noexcept { store_external_P(P); }
+  void set_P(const Covariance& P) noexcept { store_P(P); }
   void reset(const State& x0, const Covariance& P0) noexcept {
     x_ = x0;
-    store_external_P(P0);
+    store_P(P0);
   }
 
   const FilterOptions& options() const noexcept { return options_; }
@@ -166,7 +166,8 @@ protected:
     return Status::ok;
   }
 
-  /// Commits a step's covariance: with symmetrisation on, its lower triangle, mirrored.
+  /// Stores a covariance (a step's result, or P0 / set_P): with symmetrisation on, only its
+  /// lower triangle is read, and stored mirrored.
   void store_P(const Covariance& P) noexcept {
     if (options_.symmetrize) {
       detail::store_lower_mirrored(P_, P);
@@ -175,11 +176,6 @@ protected:
     }
   }
 
-  /// With symmetrisation on, only P's lower triangle is ever read: store it mirrored.
-  void store_external_P(const Covariance& P) noexcept {
-    P_ = P;
-    if (options_.symmetrize) detail::mirror_lower(P_);
-  }
 
   State x_;
   Covariance P_;

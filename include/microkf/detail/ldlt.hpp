@@ -2,8 +2,9 @@
 //
 // The filters factor the innovation covariance S with it: no square root (costly on a core
 // without FPU) and one division per pivot. On floating types that division is a reciprocal,
-// kept with the factor, so the solves and the quadratic form that follow divide no more. The D_i are also the variances of the decorrelated
-// innovations, which gives y^T S^-1 y and ln det S = sum ln D_i for free.
+// kept with the factor, so the solves and the quadratic form that follow divide no more. The
+// D_i are also the variances of the decorrelated innovations, which gives y^T S^-1 y and
+// ln det S = sum ln D_i for free.
 #pragma once
 
 #include "microkf/detail/scalar_ops.hpp"

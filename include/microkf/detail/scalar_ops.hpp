@@ -152,8 +152,8 @@ void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {
   }
 }
 
-/// dst = the lower triangle of src, mirrored (src's upper triangle is not read). dst must not
-/// alias src.
+/// dst = the lower triangle of src, mirrored (src's upper triangle is not read). dst may be src:
+/// the lower triangle is copied onto itself and the upper one only reads it.
 ///
 /// The symmetric kernels leave their result's upper triangle unmirrored and the filters store
 /// the result with this, instead of mirroring the temporary in place and copying it: writing
