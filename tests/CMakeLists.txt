@@ -131,3 +131,5 @@ target_link_libraries(test_no_exceptions PRIVATE microkf::microkf)
 target_compile_options(test_no_exceptions PRIVATE -fno-exceptions -fno-rtti)
 microkf_target_warnings(test_no_exceptions)
 add_test(NAME test_no_exceptions COMMAND test_no_exceptions)
+# The square-root (Cholesky-factor) filter: references, failure paths, operation counts.
+microkf_add_test(test_square_root_kalman_filter test_square_root_kalman_filter.cpp)

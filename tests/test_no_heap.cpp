@@ -6,6 +6,7 @@
 #include <microkf/kalman_filter.hpp>
 #include <microkf/scalar/counted.hpp>
 #include <microkf/scalar/fixed.hpp>
+#include <microkf/square_root_kalman_filter.hpp>
 #include <microkf/steady_state_kalman_filter.hpp>
 #include <microkf/unscented_kalman_filter.hpp>
 
@@ -176,6 +177,7 @@ TEMPLATE_TEST_CASE("no heap allocation in predict and update of any filter", "[n
   microkf::SteadyStateKalmanFilter<T, 2, 1, 1> ss;
   REQUIRE(ss.design(F, B, H1, Q, R1, P0) == microkf::Status::ok);
   microkf::UnscentedKalmanFilter<T, 2, 2, 1> ukf(x0, P0, microkf::MerweSigmaPoints<T>{1.0, 2.0, 0.0});
+  microkf::SquareRootKalmanFilter<T, 2, 2, 1> srkf(x0, P0), srkf_gated(x0, P0, gated);
   // Warm-up outside the window (first use of thread-local storage and the like).
   (void)kf.predict(F, B, u, Q);
   microkf::clear_overflow_flag();
@@ -200,6 +202,13 @@ TEMPLATE_TEST_CASE("no heap allocation in predict and update of any filter", "[n
       (void)ukf.update(model, z);
       (void)ukf.predict(F, B, u, Q);  // the hybrid filter: linear predict, unscented update
       (void)ukf.update(model, z);
+      (void)srkf.predict(F, B, u, Q);
+      (void)srkf.update(H1, R1, z1);
+      (void)srkf.update(model.jacobian(srkf.x()), R, z);
+      (void)srkf.update(model.jacobian(srkf.x()), indefinite, z);  // not positive definite
+      (void)srkf.predict(F, indefinite);                           // not positive definite
+      (void)srkf_gated.predict_with_sqrt_Q(F, B, u, Q);
+      (void)srkf_gated.update_with_sqrt_R(model.jacobian(srkf.x()), R, z);
     }
   });
   CHECK(n == 0);

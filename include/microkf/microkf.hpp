@@ -23,6 +23,7 @@
 #include "microkf/filter_options.hpp"
 #include "microkf/update_result.hpp"
 #include "microkf/kalman_filter.hpp"
+#include "microkf/square_root_kalman_filter.hpp"
 #include "microkf/extended_kalman_filter.hpp"
 #include "microkf/steady_state_kalman_filter.hpp"
 #include "microkf/merwe_sigma_points.hpp"
