@@ -8,3 +8,5 @@ endforeach()
 
 # Long run of the fixed-point tilt filters (docs/reliability.md).
 add_subdirectory(long_run)
+# Square-root covariance against the standard forms on fixed point (docs/square_root.md).
+add_subdirectory(square_root)

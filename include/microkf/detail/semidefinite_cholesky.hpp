@@ -7,9 +7,10 @@
 // which is the factor of the semi-definite matrix (Higham, "Accuracy and Stability of Numerical
 // Algorithms", 2nd ed., sec. 10.3, complete pivoting omitted: the order is the caller's).
 //
-// Pivot p_j = A_jj - sum_k L_jk^2 against tol_j = A_jj * 16 n eps (floating; the backward error
-// of the Cholesky sum is n eps |A_jj| to first order, Higham Thm. 10.3) or n ulp (fixed point,
-// whose products round by half an ulp each):
+// Pivot p_j = A_jj - sum_{k<j} L_jk^2 against tol_j = A_jj * 16 n eps (floating; the backward
+// error of the Cholesky sum is n eps |A_jj| to first order, Higham Thm. 10.3) or j ulp (fixed
+// point: the j products round by half an ulp each, the subtractions are exact; so column 0 has
+// tolerance 0 and a variance of a few ulp is kept, not mistaken for round-off):
 //   p_j > tol_j:           L_jj = sqrt(p_j), L_ij = (A_ij - sum_k L_ik L_jk) / L_jj
 //   -tol_j <= p_j <= tol_j: column j of L is zero
 //   otherwise (or NaN):    Status::not_positive_definite (A is indefinite)
@@ -36,7 +37,7 @@ Status semidefinite_cholesky_lower(const Eigen::Matrix<T, N, N>& a,
     for (Eigen::Index k = 0; k < j; ++k) pivot = pivot - l.coeff(j, k) * l.coeff(j, k);
     T tol;
     if constexpr (is_fixed_point_v<T>) {
-      tol = T(N * ScalarTraits<T>::resolution());
+      tol = T(static_cast<double>(j) * ScalarTraits<T>::resolution());
     } else {
       tol = a.coeff(j, j) * T(16.0 * N * ScalarTraits<T>::resolution());
     }
