@@ -15,6 +15,7 @@
 // |x'| < 1/2, velocities in position units per step: see Units); its errors are reported back
 // in the original units.
 #include <microkf/kalman_filter.hpp>
+#include <microkf/scalar/counted.hpp>
 #include <microkf/scalar/fixed.hpp>
 #include <microkf/square_root_kalman_filter.hpp>
 
@@ -26,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -304,6 +306,69 @@ void compare(Problem<D> p) {
   for (Kind k : kinds) print(run<microkf::q1_31, D>(p, ref, k, Units{a, p.dt}, "q1_31"));
 }
 
+/// Operations of one predict + update on Counted<double> (the floating-point path; fixed point
+/// runs the rotations with two more divisions each, see detail/givens_rotation.hpp), on the
+/// constant-velocity model with D axes.
+template <int D>
+void count_ops() {
+  using C = microkf::Counted<double>;
+  constexpr int N = 2 * D, M = D;
+  Problem<D> p("counts", 0.01, 0.05, 0.01, 1.0, 0.01, 2, 1);
+  p.build();
+  auto cv = [](const auto& m) {
+    Eigen::Matrix<C, std::decay_t<decltype(m)>::RowsAtCompileTime,
+                  std::decay_t<decltype(m)>::ColsAtCompileTime> o;
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      for (Eigen::Index j = 0; j < m.cols(); ++j) o(i, j) = C(m(i, j));
+    }
+    return o;
+  };
+  // A dense Q and W (W W^T = Q): a generic process noise, every rotation done.
+  Eigen::Matrix<double, N, N> Wd;
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) Wd(i, j) = i >= j ? 0.01 * (1.0 + 0.1 * (i + j)) : 0.0;
+  }
+  const Eigen::Matrix<double, N, N> Qd = Wd * Wd.transpose();
+  const auto F = cv(p.F), Q = cv(Qd), W = cv(Wd), H = cv(p.H), R = cv(p.R), V = cv(p.V);
+  const auto x0 = cv(p.x0), P0 = cv(p.P0), z = cv(p.z[1]);
+  auto show = [](const char* what, const microkf::OperationCounts& c) {
+    std::printf("| %d | %d | %-32s | %6llu | %6llu | %4llu | %5llu |\n", N, M, what,
+                static_cast<unsigned long long>(c.adds), static_cast<unsigned long long>(c.muls),
+                static_cast<unsigned long long>(c.divs), static_cast<unsigned long long>(c.sqrts));
+  };
+  {
+    microkf::KalmanFilter<C, N, M> kf(x0, P0);
+    microkf::CountingScope scope;
+    (void)kf.predict(F, Q);
+    (void)kf.update(H, R, z);
+    show("KF Joseph (default)", scope.counts());
+  }
+  {
+    FilterOptions o;
+    o.covariance_form = microkf::CovarianceForm::short_form;
+    o.sequential_update = true;
+    microkf::KalmanFilter<C, N, M> kf(x0, P0, o);
+    microkf::CountingScope scope;
+    (void)kf.predict(F, Q);
+    (void)kf.update(H, R, z);
+    show("KF short form, sequential", scope.counts());
+  }
+  {
+    microkf::SquareRootKalmanFilter<C, N, M> sr(x0, P0);
+    microkf::CountingScope scope;
+    (void)sr.predict(F, Q);
+    (void)sr.update(H, R, z);
+    show("SRKF, Q and R", scope.counts());
+  }
+  {
+    microkf::SquareRootKalmanFilter<C, N, M> sr(x0, P0);
+    microkf::CountingScope scope;
+    (void)sr.predict_with_sqrt_Q(F, W);
+    (void)sr.update_with_sqrt_R(H, V, z);
+    show("SRKF, sqrt Q, sqrt R", scope.counts());
+  }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -325,5 +390,10 @@ int main(int argc, char** argv) {
   Problem<2> plane{"cv2d_precise: 2-D constant velocity, two position rows (diagonal R), precise fixes",
                    0.01, 0.05, 0.01, 1.0, 0.01, steps, 13};
   compare(plane);
+  std::printf("\n### Operations of one predict + update (Counted<double>, dense Q)\n\n");
+  std::printf("| n | m | filter | adds | muls | divs | sqrts |\n|---:|---:|---|---:|---:|---:|---:|\n");
+  count_ops<1>();
+  count_ops<2>();
+  count_ops<3>();
   return 0;
 }
