@@ -218,9 +218,12 @@ Result run(const Problem<D>& p, const Reference<D>& ref, Kind kind, Units u, con
   const Eigen::Matrix<double, N, N> Di = Ds.diagonal().cwiseInverse().asDiagonal();
   const auto x0 = to_t<T>((Ds * p.x0).eval());
   const auto P0 = to_t<T>((Ds * p.P0 * Ds).eval());
-  const auto F = to_t<T>((Ds * p.F * Di).eval()), H = to_t<T>((a * p.H * Di).eval());
-  const auto Q = to_t<T>((Ds * p.Q * Ds).eval()), W = to_t<T>((Ds * p.W).eval());
-  const auto R = to_t<T>(p.R, a * a), V = to_t<T>(p.V, a);
+  const auto F = to_t<T>((Ds * p.F * Di).eval());
+  const auto H = to_t<T>((a * p.H * Di).eval());
+  const auto Q = to_t<T>((Ds * p.Q * Ds).eval());
+  const auto W = to_t<T>((Ds * p.W).eval());
+  const auto R = to_t<T>(p.R, a * a);
+  const auto V = to_t<T>(p.V, a);
   FilterOptions o;
   if (kind == Kind::kf_short) o.covariance_form = microkf::CovarianceForm::short_form;
   if (kind == Kind::kf_sequential) o.sequential_update = true;
@@ -306,12 +309,12 @@ void compare(Problem<D> p) {
   for (Kind k : kinds) print(run<microkf::q1_31, D>(p, ref, k, Units{a, p.dt}, "q1_31"));
 }
 
-/// Operations of one predict + update on Counted<double> (the floating-point path; fixed point
-/// runs the rotations with two more divisions each, see detail/givens_rotation.hpp), on the
-/// constant-velocity model with D axes.
-template <int D>
-void count_ops() {
-  using C = microkf::Counted<double>;
+/// Operations of one predict + update on Counted<U>: U = double counts the floating-point path,
+/// U = q16_16 the fixed-point one (rotations without squares: more divisions, see
+/// detail/givens_rotation.hpp), on the constant-velocity model with D axes.
+template <class U, int D>
+void count_ops(const char* scalar) {
+  using C = microkf::Counted<U>;
   constexpr int N = 2 * D, M = D;
   Problem<D> p("counts", 0.01, 0.05, 0.01, 1.0, 0.01, 2, 1);
   p.build();
@@ -329,10 +332,18 @@ void count_ops() {
     for (int j = 0; j < N; ++j) Wd(i, j) = i >= j ? 0.01 * (1.0 + 0.1 * (i + j)) : 0.0;
   }
   const Eigen::Matrix<double, N, N> Qd = Wd * Wd.transpose();
-  const auto F = cv(p.F), Q = cv(Qd), W = cv(Wd), H = cv(p.H), R = cv(p.R), V = cv(p.V);
-  const auto x0 = cv(p.x0), P0 = cv(p.P0), z = cv(p.z[1]);
-  auto show = [](const char* what, const microkf::OperationCounts& c) {
-    std::printf("| %d | %d | %-32s | %6llu | %6llu | %4llu | %5llu |\n", N, M, what,
+  const auto F = cv(p.F);
+  const auto Q = cv(Qd);
+  const auto W = cv(Wd);
+  const auto H = cv(p.H);
+  const auto R = cv(p.R);
+  const auto V = cv(p.V);
+  const auto x0 = cv(p.x0);
+  const auto P0 = cv(p.P0);
+  const auto z = cv(p.z[1]);
+  microkf::clear_overflow_flag();
+  auto show = [scalar](const char* what, const microkf::OperationCounts& c) {
+    std::printf("| %s | %d | %d | %-26s | %6llu | %6llu | %4llu | %5llu |\n", scalar, N, M, what,
                 static_cast<unsigned long long>(c.adds), static_cast<unsigned long long>(c.muls),
                 static_cast<unsigned long long>(c.divs), static_cast<unsigned long long>(c.sqrts));
   };
@@ -390,10 +401,13 @@ int main(int argc, char** argv) {
   Problem<2> plane{"cv2d_precise: 2-D constant velocity, two position rows (diagonal R), precise fixes",
                    0.01, 0.05, 0.01, 1.0, 0.01, steps, 13};
   compare(plane);
-  std::printf("\n### Operations of one predict + update (Counted<double>, dense Q)\n\n");
-  std::printf("| n | m | filter | adds | muls | divs | sqrts |\n|---:|---:|---|---:|---:|---:|---:|\n");
-  count_ops<1>();
-  count_ops<2>();
-  count_ops<3>();
+  std::printf("\n### Operations of one predict + update (Counted<double> and Counted<q16_16>, dense Q)\n\n");
+  std::printf("| counted | n | m | filter | adds | muls | divs | sqrts |\n|---|---:|---:|---|---:|---:|---:|---:|\n");
+  count_ops<double, 1>("double");
+  count_ops<double, 2>("double");
+  count_ops<double, 3>("double");
+  count_ops<microkf::q16_16, 1>("q16_16");
+  count_ops<microkf::q16_16, 2>("q16_16");
+  count_ops<microkf::q16_16, 3>("q16_16");
   return 0;
 }
