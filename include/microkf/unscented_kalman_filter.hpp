@@ -404,9 +404,14 @@ private:
 
   static bool finite(const T& v) noexcept { return ScalarTraits<T>::is_finite(v); }
 
+  /// On float and double one branch-free reduction (detail::all_finite): a test and branch per
+  /// coefficient left GCC dozens of data-dependent branches per step that it could not
+  /// vectorise. Counted<T> keeps the coefficient loop (no arithmetic, so no counted operation).
   template <class Derived>
   static bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
-    if constexpr (is_floating_point_v<T>) {
+    if constexpr (std::is_floating_point_v<T>) {
+      return detail::all_finite(m);
+    } else if constexpr (is_floating_point_v<T>) {
       for (Eigen::Index j = 0; j < m.cols(); ++j)
         for (Eigen::Index i = 0; i < m.rows(); ++i)
           if (!ScalarTraits<T>::is_finite(m(i, j))) return false;
