@@ -143,8 +143,6 @@ protected:
     detail::LinearUpdateOutput<T, N, Mz> out;
     UpdateResult<T, Mz> r =
         detail::linear_update<T, N, Mz>(x_, P_, H, R, y, options_, gate_, out, K);
-    if (r.status == Status::ok && detail::has_negative_variance(out.P))
-      r.status = Status::not_positive_definite;
     if (r.status == Status::ok) {
       x_ = out.x;
       store_P(out.P);
@@ -157,10 +155,8 @@ protected:
     Covariance P;
     detail::propagate_covariance<T, N>(F, P_, Q, options_.symmetrize, P);
     if (scope.saturated()) return Status::saturated;
-    if (!(options_.symmetrize ? detail::all_finite_lower(x, P) : detail::all_finite(x, P))) {
-      return Status::invalid_input;
-    }
-    if (detail::has_negative_variance(P)) return Status::not_positive_definite;
+    const Status status = detail::posterior_status<T, N>(x, P, options_.symmetrize);
+    if (status != Status::ok) return status;
     x_ = x;
     store_P(P);
     return Status::ok;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "microkf/detail/chi_square_gate.hpp"
+#include "microkf/detail/covariance_checks.hpp"
 #include "microkf/detail/covariance_kernels.hpp"
 #include "microkf/detail/ldlt.hpp"
 #include "microkf/detail/log_likelihood.hpp"
@@ -218,8 +219,9 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   return r;
 }
 
-/// Chooses the update path and applies the checks every filter shares. On Status::ok the
-/// posterior is in `out`; the caller commits it (with symmetrisation on, out.P's lower
+/// Chooses the update path and applies the checks every filter shares (saturation, then
+/// posterior_status: a finite x and P, no negative variance). On Status::ok the posterior is
+/// in `out`; the caller commits it (with symmetrisation on, out.P's lower
 /// triangle: store_lower_mirrored).
 template <class T, int N, int Mz>
 UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P,
@@ -235,11 +237,8 @@ UpdateResult<T, Mz> linear_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::
                               ? sequential_update<T, N, Mz>(x, P, H, R, y, options, gate, out, gain)
                               : batch_update<T, N, Mz>(x, P, H, R, y, options, gate, out, gain);
   if (r.status == Status::ok) {
-    if (scope.saturated()) {
-      r.status = Status::saturated;
-    } else if (!(options.symmetrize ? all_finite_lower(out.x, out.P) : all_finite(out.x, out.P))) {
-      r.status = Status::invalid_input;
-    }
+    r.status = scope.saturated() ? Status::saturated
+                                 : posterior_status<T, N>(out.x, out.P, options.symmetrize);
   } else if (r.status == Status::rejected_by_gate && scope.saturated()) {
     r.status = Status::saturated;  // S itself did not fit: the gate decision is meaningless
   }
