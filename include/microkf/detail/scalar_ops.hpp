@@ -152,6 +152,42 @@ void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {
   }
 }
 
+#if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON))
+#define MICROKF_VECTOR_CHUNK_STORES 1
+#else
+#define MICROKF_VECTOR_CHUNK_STORES 0
+#endif
+
+/// True where store_lower_mirrored writes a Count-coefficient matrix of T in 16-byte vector
+/// stores (store_in_vector_chunks): double on a GCC/Clang host with 16-byte SIMD (SSE2, NEON),
+/// for whole multiples of 16 bytes. Measured on the 2-state KF (docs/host_speed.md): double
+/// 34.6 to 28.5 ns a step; float was slower with it (SSE2 assembles four float lanes with
+/// shuffles), so float keeps coefficient stores, as do fixed point, wrappers and cores without
+/// SIMD such as the Cortex-M0+.
+template <class T, int Count>
+inline constexpr bool vector_chunk_stores_v =
+    MICROKF_VECTOR_CHUNK_STORES && std::is_same_v<T, double> && (Count * sizeof(T)) % 16 == 0;
+
+#if MICROKF_VECTOR_CHUNK_STORES
+/// dst(i, j) = value(i, j) for every coefficient, written as 16-byte vectors over dst's
+/// column-major storage: each vector is assembled in a register and stored once, so a later
+/// vector load of dst (aligned to the matrix, as Eigen's are) is forwarded from one store
+/// instead of waiting for several narrower ones to retire. A chunk is read in full before it
+/// is stored, so `value` may read dst itself where the stored values do not change (as
+/// store_lower_mirrored's lower triangle does not).
+template <class T, int N, class Value>
+void store_in_vector_chunks(Eigen::Matrix<T, N, N>& dst, const Value& value) noexcept {
+  constexpr int lanes = static_cast<int>(16 / sizeof(T));
+  typedef T Vector __attribute__((vector_size(16)));
+  T* out = dst.data();
+  for (int k = 0; k < N * N; k += lanes) {
+    Vector v;
+    for (int l = 0; l < lanes; ++l) v[l] = value((k + l) % N, (k + l) / N);
+    __builtin_memcpy(out + k, &v, sizeof v);
+  }
+}
+#endif
+
 /// dst = the lower triangle of src, mirrored (src's upper triangle is not read). dst may be src:
 /// the lower triangle is copied onto itself and the upper one only reads it.
 ///
@@ -160,11 +196,20 @@ void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {
 /// the upper triangle element by element into a matrix that is then read back in full-width
 /// vector loads stalls the load on every x86 and ARM core (a store-to-load forwarding
 /// failure), which on a 2-state filter costs as much as the step's arithmetic. Here the
-/// temporary is only read.
+/// temporary is only read. On a host with 16-byte vectors the stored matrix itself is written
+/// in 16-byte chunks (detail::store_in_vector_chunks), so the next step's vector loads of P
+/// are served from the store buffer too.
 template <class T, int N>
 void store_lower_mirrored(Eigen::Matrix<T, N, N>& dst, const Eigen::Matrix<T, N, N>& src) noexcept {
-  for (Eigen::Index j = 0; j < N; ++j) {
-    for (Eigen::Index i = 0; i < N; ++i) dst.coeffRef(i, j) = i >= j ? src.coeff(i, j) : src.coeff(j, i);
+  const auto mirrored = [&src](Eigen::Index i, Eigen::Index j) {
+    return i >= j ? src.coeff(i, j) : src.coeff(j, i);
+  };
+  if constexpr (vector_chunk_stores_v<T, N * N>) {
+    store_in_vector_chunks<T, N>(dst, mirrored);
+  } else {
+    for (Eigen::Index j = 0; j < N; ++j) {
+      for (Eigen::Index i = 0; i < N; ++i) dst.coeffRef(i, j) = mirrored(i, j);
+    }
   }
 }
 
