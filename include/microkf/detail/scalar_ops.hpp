@@ -168,16 +168,18 @@ template <class T, int Count>
 inline constexpr bool vector_chunk_stores_v =
     MICROKF_VECTOR_CHUNK_STORES && std::is_same_v<T, double> && (Count * sizeof(T)) % 16 == 0;
 
-#if MICROKF_VECTOR_CHUNK_STORES
 /// dst(i, j) = value(i, j) for every coefficient, written as 16-byte vectors over dst's
 /// column-major storage: each vector is assembled in a register and stored once, so a later
 /// vector load of dst (aligned to the matrix, as Eigen's are) is forwarded from one store
 /// instead of waiting for several narrower ones to retire. A chunk is read in full before it
 /// is stored, so `value` may read dst itself where the stored values do not change (as
 /// store_lower_mirrored's lower triangle does not).
+/// Without 16-byte SIMD (vector_chunk_stores_v false) it is a coefficient loop.
 template <class T, int N, class Value>
 void store_in_vector_chunks(Eigen::Matrix<T, N, N>& dst, const Value& value) noexcept {
+#if MICROKF_VECTOR_CHUNK_STORES
   constexpr int lanes = static_cast<int>(16 / sizeof(T));
+  static_assert((N * N) % lanes == 0, "whole 16-byte chunks only (vector_chunk_stores_v)");
   typedef T Vector __attribute__((vector_size(16)));
   T* out = dst.data();
   for (int k = 0; k < N * N; k += lanes) {
@@ -185,8 +187,12 @@ void store_in_vector_chunks(Eigen::Matrix<T, N, N>& dst, const Value& value) noe
     for (int l = 0; l < lanes; ++l) v[l] = value((k + l) % N, (k + l) / N);
     __builtin_memcpy(out + k, &v, sizeof v);
   }
-}
+#else
+  for (Eigen::Index j = 0; j < N; ++j) {
+    for (Eigen::Index i = 0; i < N; ++i) dst.coeffRef(i, j) = value(i, j);
+  }
 #endif
+}
 
 /// dst = the lower triangle of src, mirrored (src's upper triangle is not read). dst may be src:
 /// the lower triangle is copied onto itself and the upper one only reads it.
