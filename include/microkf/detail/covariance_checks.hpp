@@ -30,10 +30,11 @@ bool has_negative_variance(const Eigen::MatrixBase<Derived>& P) noexcept {
 /// (`lower`: only P's lower triangle is read, as with symmetrisation on), else
 /// Status::not_positive_definite if P has a negative variance, else Status::ok.
 ///
-/// On float and double both tests are evaluated in full and decided by one branch: on a
-/// 2-state host filter, two data-dependent branches per check were a fifth of the step
-/// (docs/host_speed.md). The arithmetic is the same as the two separate checks (the finiteness
-/// reduction and N comparisons), so the operation counts are unchanged.
+/// On float and double both tests are evaluated in full and decided by one branch. On a
+/// 2-state host KF in float the result checks were 7.6 of 33 ns a step (measured by leaving
+/// them out); one branch instead of one per test took back 3.4 ns (docs/host_speed.md). The
+/// arithmetic is that of the two separate checks (the finiteness reduction and N comparisons),
+/// so the operation counts are unchanged.
 template <class T, int N>
 Status posterior_status(const Eigen::Matrix<T, N, 1>& x, const Eigen::Matrix<T, N, N>& P,
                         bool lower) noexcept {
