@@ -313,7 +313,7 @@ private:
     }
     // R = V V^T for the reported innovation covariance only (its saturation is not the step's).
     Eigen::Matrix<T, Mz, Mz> R;
-    detail::with_overflow_flag_kept<T>([&] {
+    detail::without_overflow_flag<T>([&] {
       for (Eigen::Index j = 0; j < Mz; ++j) {
         for (Eigen::Index i = j; i < Mz; ++i) {
           T s = V.coeff(i, 0) * V.coeff(j, 0);

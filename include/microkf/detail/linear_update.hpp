@@ -23,20 +23,6 @@
 namespace microkf {
 namespace detail {
 
-/// Evaluates an expression whose saturation must not fail the step (the NIS of a huge outlier
-/// legitimately exceeds Q16.16's range; the gate then rejects it). The caller's flag survives.
-template <class T, class F>
-T without_overflow_flag(F&& f) noexcept {
-  if constexpr (is_fixed_point_v<T>) {
-    const bool raised = overflow_flag();
-    const T v = f();
-    set_overflow_flag(raised);
-    return v;
-  } else {
-    return f();
-  }
-}
-
 template <class T, int N, int Mz>
 bool is_diagonal(const Eigen::Matrix<T, Mz, Mz>& R) noexcept {
   for (Eigen::Index j = 0; j < Mz; ++j) {

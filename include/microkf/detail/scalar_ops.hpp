@@ -144,6 +144,21 @@ public:
   constexpr bool saturated() const noexcept { return false; }
 };
 
+/// f() with the caller's overflow flag as it was: for what may legitimately exceed the format
+/// without failing the step (the NIS of a huge outlier, which the gate then rejects; a value
+/// computed for the caller only, such as the square-root filter's reported S).
+template <class T, class F>
+T without_overflow_flag(F&& f) noexcept {
+  if constexpr (is_fixed_point_v<T>) {
+    const bool raised = overflow_flag();
+    const T v = f();
+    set_overflow_flag(raised);
+    return v;
+  } else {
+    return f();
+  }
+}
+
 /// Mirrors the lower triangle of a square matrix into the upper one.
 template <class Derived>
 void mirror_lower(Eigen::MatrixBase<Derived>& a) noexcept {

@@ -42,21 +42,6 @@
 namespace microkf {
 namespace detail {
 
-/// f() with the caller's overflow flag kept as it was: for what the update computes for the
-/// caller only (the reported S) or what may legitimately exceed the format (the NIS of an
-/// outlier, which the gate then rejects), neither of which fails the step.
-template <class T, class Fn>
-T with_overflow_flag_kept(Fn&& f) noexcept {
-  if constexpr (is_fixed_point_v<T>) {
-    const bool raised = overflow_flag();
-    const T v = f();
-    set_overflow_flag(raised);
-    return v;
-  } else {
-    return f();
-  }
-}
-
 /// The array update of one row: S (lower) becomes S+, and sigma, g as in the file comment.
 /// hS = h S (1 x n) is consumed.
 template <class T, int N>
@@ -114,7 +99,7 @@ UpdateResult<T, Mz> square_root_update(const Eigen::Matrix<T, N, 1>& x,
   // H S (row 0 is also the first row's h S), and the reported S = (H S)(H S)^T + R.
   Eigen::Matrix<T, Mz, N> HS;
   for (Eigen::Index i = 0; i < Mz; ++i) HS.row(i) = row_times_lower<T, N>(H.row(i), S);
-  with_overflow_flag_kept<T>([&] {
+  without_overflow_flag<T>([&] {
     for (Eigen::Index j = 0; j < Mz; ++j) {
       for (Eigen::Index i = j; i < Mz; ++i) {
         T s = R_lower.coeff(i, j);
@@ -171,7 +156,7 @@ UpdateResult<T, Mz> square_root_update(const Eigen::Matrix<T, N, 1>& x,
       dx.coeffRef(i) = dx.coeff(i) + k * e;
       if constexpr (Mz == 1) first_gain.coeffRef(i) = k;
     }
-    nis = with_overflow_flag_kept<T>([&] {
+    nis = without_overflow_flag<T>([&] {
       const T t = div(e);
       return nis + t * t;
     });
