@@ -138,11 +138,31 @@ bool positive_definite_ldlt(const Eigen::Matrix<T, M, M>& s, bool want_log_det,
 /// The default (symmetric) path on floating types: S = L D L^T from S's lower triangle, with
 /// the M pivot reciprocals formed once, then NIS = sum_k w_k^2 / d_k (w = L^-1 y) and the gain
 /// from S K^T = Pxz^T by substitution, all by multiplies: M divisions in all (the LAPACK-order
-/// inverse takes up to M + M^2). False if S is not positive definite.
+/// inverse takes up to M + M^2). For M = 2 on float and double the closed-form inverse instead
+/// (one division). False if S is not positive definite.
 template <class T, int N, int M>
 bool symmetric_gain(const Eigen::Matrix<T, M, M>& s, const Eigen::Matrix<T, M, 1>& y,
                     const Eigen::Matrix<T, N, M>& pxz, bool want_log_det, double& log_det,
                     T& nis, Eigen::Matrix<T, N, M>& gain) noexcept {
+  if constexpr (M == 2 && std::is_floating_point_v<T>) {
+    // 2 x 2 on float and double: S^-1 = adj(S) / det S from one division, instead of L D L^T's
+    // two pivot reciprocals, of which the second waits for the first. Positive definite iff
+    // s00 > 0 and det S > 0 (Sylvester); det S must also be finite, or 1 / det S would be 0.
+    // bench_ukf 0.3, tilt case (n = 2, m = 2): 138 -> 129 ns per step on double, 123 -> 115 ns
+    // on float.
+    const T s00 = s(0, 0), s10 = s(1, 0), s11 = s(1, 1);
+    const T det = s00 * s11 - s10 * s10;
+    const bool positive = (s00 > T(0)) & (det > T(0)) & (det <= (std::numeric_limits<T>::max)());
+    if (!positive) return false;  // also false for NaN
+    log_det = want_log_det ? std::log(to_double(det)) : 0.0;
+    const T rdet = T(1) / det;
+    const T i00 = s11 * rdet, i10 = -(s10 * rdet), i11 = s00 * rdet;
+    const T v0 = i00 * y(0) + i10 * y(1), v1 = i10 * y(0) + i11 * y(1);
+    nis = y(0) * v0 + y(1) * v1;
+    gain.col(0) = pxz.col(0) * i00 + pxz.col(1) * i10;
+    gain.col(1) = pxz.col(0) * i10 + pxz.col(1) * i11;
+    return true;
+  }
   Eigen::Matrix<T, M, M> l;  // unit lower L (strict lower part used)
   Eigen::Matrix<T, M, 1> d, r;
   log_det = 0.0;
