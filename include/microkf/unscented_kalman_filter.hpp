@@ -10,6 +10,7 @@
 //   update        Z_i = h(chi_i);  z^ = sum Wm Z;  S = sum Wc (Z - z^)(.)^T + R
 //                 Pxz = sum Wc (chi - x)(Z - z^)^T;  K = Pxz S^-1;  y = z - z^
 //                 x+ = x + K y;  P+ = P - K (S K^T)                    (not Joseph: FilterPy's form)
+//                 (default on float and double: P+ = P - Pxz K^T, the same since K S = Pxz)
 //
 // Which sigma points the update uses (SigmaPointConvention):
 //  - redraw_before_update (default; FilterPy master, commit 94852b4, PR #192): the update draws
@@ -23,9 +24,11 @@
 //    the range-bearing reference case.
 //
 // FilterOptions honoured: symmetrize (default on: P, S and P+ formed on their lower triangle and
-// mirrored, and K, NIS from a symmetric L D L^T of S with one division per row; off: every
-// element in FilterPy's association and S^-1 in LAPACK's order, which reproduces FilterPy bit
-// for bit on double), gate_threshold (chi-square gate on NIS) and compute_log_likelihood.
+// mirrored, and K, NIS from a symmetric L D L^T of S with one division per row, on float and
+// double from the closed-form inverse when S is 2 x 2 and with Eigen's coefficient-based
+// products for the weighted sums; off: every element in FilterPy's association and S^-1 in
+// LAPACK's order, which reproduces FilterPy bit for bit on double), gate_threshold (chi-square
+// gate on NIS) and compute_log_likelihood.
 // covariance_form and sequential_update do not apply: the unscented update has no H, and
 // P - K S K^T is its natural form.
 //
@@ -177,25 +180,44 @@ public:
 
   // ---- predict -----------------------------------------------------------------------------
 
+private:
+  /// On float and double (not in a size build) the default, symmetrised path of a step is its
+  /// own instantiation, so that its kernel choices (which depend on symmetrize) are made at
+  /// compile time: deciding them at run time inside one body cost 5 % on bench_ukf (tilt
+  /// double 130 -> 136 ns per step). Both instantiations give the same results.
+#if defined(__OPTIMIZE_SIZE__)
+  static constexpr bool split_default_path = false;
+#else
+  static constexpr bool split_default_path = std::is_floating_point_v<T>;
+#endif
+
+public:
+
   /// Unscented predict through the user's model: `process.f(x, u, dt)` -> State and
   /// `process.noise(dt)` -> Q.
   template <class Process>
   Status predict(const Process& process, const Input& u, const T& dt,
                  PredictTrace* trace = nullptr) {
-    return detail::hot_step<T>([&] { return predict_model(process, u, dt, trace); });
+    return detail::hot_step<T>([&] {
+      if constexpr (split_default_path) {
+        if (options_.symmetrize) return predict_model<true>(process, u, dt, trace);
+      }
+      return predict_model<false>(process, u, dt, trace);
+    });
   }
 
 private:
-  /// The body of predict(process, u, dt, trace).
-  template <class Process>
+  /// The body of predict(process, u, dt, trace). KnownSym: symmetrize is known to be on.
+  template <bool KnownSym, class Process>
   Status predict_model(const Process& process, const Input& u, const T& dt, PredictTrace* trace) {
+    const bool sym = KnownSym || options_.symmetrize;
     if (!(dt > T(0)) || !finite(dt) || !all_finite(u)) return Status::invalid_input;
     StepOverflow overflow;
     const Covariance q = process.noise(dt);
     if (!all_finite(q)) return Status::invalid_input;
 
     SigmaPoints chi;
-    if (!draw(x_, P_, chi)) return overflow_or(overflow, Status::not_positive_definite);
+    if (!draw(x_, P_, chi, sym)) return overflow_or(overflow, Status::not_positive_definite);
     SigmaPoints chi_f;
     for (int i = 0; i < num_sigmas; ++i) {
       const State xi = chi.col(i);
@@ -210,12 +232,12 @@ private:
     State x_new;
     Covariance p_new;
     SigmaPoints dx;
-    detail::weighted_mean(chi_f, wm_, x_new);
+    detail::weighted_mean(chi_f, wm_, x_new, !sym);
     detail::residuals(chi_f, x_new, dx);
-    detail::weighted_covariance(dx, wc_, q, options_.symmetrize, p_new);
+    detail::weighted_covariance(dx, wc_, q, sym, p_new);
     if (overflow.saturated()) return Status::saturated;
-    if (!all_finite(x_new) || !all_finite(p_new)) return Status::invalid_input;
-    if (detail::has_negative_variance(p_new)) return Status::not_positive_definite;
+    const Status verdict = result_status(x_new, p_new, false);
+    if (verdict != Status::ok) return verdict;
 
     x_ = x_new;
     P_ = p_new;
@@ -244,15 +266,21 @@ public:
   UpdateResult<T, Measurement::rows> update(
       const Measurement& measurement, const Eigen::Matrix<T, Measurement::rows, 1>& z,
       UpdateTrace<Measurement::rows>* trace = nullptr) {
-    return detail::hot_step<T>([&] { return update_model(measurement, z, trace); });
+    return detail::hot_step<T>([&] {
+      if constexpr (split_default_path) {
+        if (options_.symmetrize) return update_model<true>(measurement, z, trace);
+      }
+      return update_model<false>(measurement, z, trace);
+    });
   }
 
 private:
-  /// The body of update(measurement, z, trace).
-  template <class Measurement>
+  /// The body of update(measurement, z, trace). KnownSym: symmetrize is known to be on.
+  template <bool KnownSym, class Measurement>
   UpdateResult<T, Measurement::rows> update_model(const Measurement& measurement,
                                                   const Eigen::Matrix<T, Measurement::rows, 1>& z,
                                                   UpdateTrace<Measurement::rows>* trace) {
+    const bool sym = KnownSym || options_.symmetrize;
     constexpr int Mz = Measurement::rows;
     using Vz = Eigen::Matrix<T, Mz, 1>;
     using Mzz = Eigen::Matrix<T, Mz, Mz>;
@@ -273,7 +301,7 @@ private:
     SigmaPoints chi;
     if (convention_ == SigmaPointConvention::propagated_points && propagated_valid_) {
       chi = propagated_;
-    } else if (!draw(x_, P_, chi)) {
+    } else if (!draw(x_, P_, chi, sym)) {
       return fail(r, overflow_or(overflow, Status::not_positive_definite));
     }
     ZPoints Z;
@@ -292,11 +320,11 @@ private:
     SigmaPoints dx;
     Mzz S;
     Gain pxz;
-    detail::weighted_mean(Z, wm_, zp);
+    detail::weighted_mean(Z, wm_, zp, !sym);
     detail::residuals(Z, zp, dz);
-    detail::weighted_covariance(dz, wc_, R, options_.symmetrize, S);
+    detail::weighted_covariance(dz, wc_, R, sym, S);
     detail::residuals(chi, x_, dx);
-    detail::weighted_cross_covariance(dx, dz, wc_, pxz);
+    detail::weighted_cross_covariance(dx, dz, wc_, pxz, !sym);
     Vz y;
     for (int k = 0; k < Mz; ++k) y(k) = z(k) - zp(k);
     r.innovation = y;
@@ -308,7 +336,7 @@ private:
     T nis = T(0);
     double log_det = 0.0;
     if constexpr (is_floating_point_v<T>) {
-     if (options_.symmetrize) {
+     if (sym) {
       // Default: S is exactly symmetric here; a symmetric factorisation with one division
       // per row gives the PD test, NIS, ln det S and K at once.
       if (!detail::symmetric_gain(S, y, pxz, options_.compute_log_likelihood, log_det, nis, K))
@@ -367,6 +395,27 @@ private:
       for (int l = 1; l < Mz; ++l) acc = acc + K(j, l) * y(l);
       x_new(j) = x_(j) + acc;
     }
+    Covariance p_new;
+    if constexpr (std::is_floating_point_v<T>) {
+      if (sym) {
+        // P+ = P - Pxz K^T, which is K (S K^T) since K S = Pxz: one N x N x M product instead
+        // of two. Only the lower triangle is formed; it is checked there and stored mirrored
+        // (detail::store_lower_mirrored) instead of being mirrored inside p_new and copied:
+        // the copy's vector loads would wait on the mirror's scalar stores.
+        for (int c = 0; c < N; ++c)
+          for (int j = c; j < N; ++j) {
+            T acc = K(j, 0) * pxz(c, 0);
+            for (int l = 1; l < Mz; ++l) acc = acc + K(j, l) * pxz(c, l);
+            p_new(j, c) = P_(j, c) - acc;
+          }
+        const Status verdict = result_status(x_new, p_new, true);
+        if (verdict != Status::ok) return fail(r, verdict);
+        x_ = x_new;
+        detail::store_lower_mirrored(P_, p_new);
+        r.status = Status::ok;
+        return r;
+      }
+    }
     // P+ = P - K (S K^T).
     Eigen::Matrix<T, Mz, N> skt;
     for (int c = 0; c < N; ++c)
@@ -375,8 +424,6 @@ private:
         for (int m = 1; m < Mz; ++m) acc = acc + S(l, m) * K(c, m);
         skt(l, c) = acc;
       }
-    Covariance p_new;
-    const bool sym = options_.symmetrize;
     for (int c = 0; c < N; ++c)
       for (int j = sym ? c : 0; j < N; ++j) {
         T acc = K(j, 0) * skt(0, c);
@@ -385,8 +432,8 @@ private:
         if (sym) p_new(c, j) = p_new(j, c);
       }
     if (overflow.saturated()) return fail(r, Status::saturated);
-    if (!all_finite(x_new) || !all_finite(p_new)) return fail(r, Status::invalid_input);
-    if (detail::has_negative_variance(p_new)) return fail(r, Status::not_positive_definite);
+    const Status verdict = result_status(x_new, p_new, false);
+    if (verdict != Status::ok) return fail(r, verdict);
 
     x_ = x_new;
     P_ = p_new;
@@ -417,6 +464,25 @@ private:
           if (!ScalarTraits<T>::is_finite(m(i, j))) return false;
     }
     return true;
+  }
+
+  /// The verdict on a step's result: Status::invalid_input for a NaN or infinity in x or P,
+  /// else Status::not_positive_definite for a negative variance, else Status::ok. `lower`: only
+  /// P's lower triangle is read. On float and double both tests are evaluated in full and one
+  /// branch decides (the same comparisons as the separate tests, without their branches).
+  static Status result_status(const State& x, const Covariance& p, bool lower) noexcept {
+    if constexpr (std::is_floating_point_v<T>) {
+      const bool finite = lower ? detail::all_finite_lower(x, p) : detail::all_finite(x, p);
+      bool negative = false;
+      for (int i = 0; i < N; ++i) negative |= p(i, i) < T(0);
+      if (finite && !negative) return Status::ok;
+      return finite ? Status::not_positive_definite : Status::invalid_input;
+    } else {
+      (void)lower;
+      if (!all_finite(x) || !all_finite(p)) return Status::invalid_input;
+      if (detail::has_negative_variance(p)) return Status::not_positive_definite;
+      return Status::ok;
+    }
   }
 
   /// A failure caused by saturation is reported as saturation: the factorisation only failed
@@ -453,7 +519,7 @@ private:
   /// Floating point scales P before factoring, as FilterPy does; fixed point factors P and
   /// scales U by sqrt(n + lambda), because (n + lambda) P (0.03 P for alpha = 0.1) would throw
   /// away the low bits of every element before the square root sees them.
-  bool draw(const State& x, const Covariance& p, SigmaPoints& chi) const noexcept {
+  bool draw(const State& x, const Covariance& p, SigmaPoints& chi, bool sym) const noexcept {
     // Factored in place; only the upper triangle is formed, read and used.
     Covariance u;
     if constexpr (is_fixed_point_v<T>) {
@@ -467,9 +533,30 @@ private:
           u(i, j) = v;
         }
     } else {
-      for (int j = 0; j < N; ++j)
-        for (int i = 0; i <= j; ++i) u(i, j) = scale_ * p(i, j);
-      if (!detail::cholesky_upper_lapack_order<0, N>(u)) return false;
+      bool factored = false;
+      if constexpr (N == 2 && std::is_floating_point_v<T>) {
+        if (sym) {
+          // 2 x 2 on float and double, default path (symmetrize off keeps LAPACK's order, as
+          // FilterPy): the second pivot a11 - a01^2 / a00 does not wait for sqrt(a00) (the
+          // division runs beside the square root), and u01 = a01 / sqrt(a00) beside the second
+          // square root: one division and one multiply off the step's dependency chain
+          // (bench_ukf 0.3, tilt: 129 -> 124 ns per step on double, 113 -> 109 ns on float).
+          const T a00 = scale_ * p(0, 0), a01 = scale_ * p(0, 1), a11 = scale_ * p(1, 1);
+          const T d1 = a11 - a01 * a01 / a00;
+          if (!(a00 > T(0)) || !(d1 > T(0))) return false;  // also false for NaN
+          using std::sqrt;
+          const T u00 = sqrt(a00);
+          u(0, 0) = u00;
+          u(0, 1) = a01 / u00;
+          u(1, 1) = sqrt(d1);
+          factored = true;
+        }
+      }
+      if (!factored) {
+        for (int j = 0; j < N; ++j)
+          for (int i = 0; i <= j; ++i) u(i, j) = scale_ * p(i, j);
+        if (!detail::cholesky_upper_lapack_order<0, N>(u)) return false;
+      }
     }
     detail::draw_sigma_points(x, u, chi);
     return true;
@@ -501,7 +588,8 @@ private:
     const bool keep_points = convention_ == SigmaPointConvention::propagated_points;
     if (keep_points) {
       SigmaPoints chi;
-      if (!draw(x_, P_, chi)) return overflow_or(overflow, Status::not_positive_definite);
+      if (!draw(x_, P_, chi, options_.symmetrize))
+        return overflow_or(overflow, Status::not_positive_definite);
       for (int i = 0; i < num_sigmas; ++i) {
         const State xi = chi.col(i);
         State xo;
