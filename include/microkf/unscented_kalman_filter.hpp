@@ -236,7 +236,7 @@ private:
     detail::residuals(chi_f, x_new, dx);
     detail::weighted_covariance(dx, wc_, q, sym, p_new);
     if (overflow.saturated()) return Status::saturated;
-    const Status verdict = result_status(x_new, p_new, false);
+    const Status verdict = detail::posterior_status<T, N>(x_new, p_new, false);
     if (verdict != Status::ok) return verdict;
 
     x_ = x_new;
@@ -408,7 +408,7 @@ private:
             for (int l = 1; l < Mz; ++l) acc = acc + K(j, l) * pxz(c, l);
             p_new(j, c) = P_(j, c) - acc;
           }
-        const Status verdict = result_status(x_new, p_new, true);
+        const Status verdict = detail::posterior_status<T, N>(x_new, p_new, true);
         if (verdict != Status::ok) return fail(r, verdict);
         x_ = x_new;
         detail::store_lower_mirrored(P_, p_new);
@@ -432,7 +432,7 @@ private:
         if (sym) p_new(c, j) = p_new(j, c);
       }
     if (overflow.saturated()) return fail(r, Status::saturated);
-    const Status verdict = result_status(x_new, p_new, false);
+    const Status verdict = detail::posterior_status<T, N>(x_new, p_new, false);
     if (verdict != Status::ok) return fail(r, verdict);
 
     x_ = x_new;
@@ -464,25 +464,6 @@ private:
           if (!ScalarTraits<T>::is_finite(m(i, j))) return false;
     }
     return true;
-  }
-
-  /// The verdict on a step's result: Status::invalid_input for a NaN or infinity in x or P,
-  /// else Status::not_positive_definite for a negative variance, else Status::ok. `lower`: only
-  /// P's lower triangle is read. On float and double both tests are evaluated in full and one
-  /// branch decides (the same comparisons as the separate tests, without their branches).
-  static Status result_status(const State& x, const Covariance& p, bool lower) noexcept {
-    if constexpr (std::is_floating_point_v<T>) {
-      const bool finite = lower ? detail::all_finite_lower(x, p) : detail::all_finite(x, p);
-      bool negative = false;
-      for (int i = 0; i < N; ++i) negative |= p(i, i) < T(0);
-      if (finite && !negative) return Status::ok;
-      return finite ? Status::not_positive_definite : Status::invalid_input;
-    } else {
-      (void)lower;
-      if (!all_finite(x) || !all_finite(p)) return Status::invalid_input;
-      if (detail::has_negative_variance(p)) return Status::not_positive_definite;
-      return Status::ok;
-    }
   }
 
   /// A failure caused by saturation is reported as saturation: the factorisation only failed
