@@ -150,18 +150,18 @@ inline std::string read_file(const std::string& path) {
 ///       out/cortex_m0        (or bench.py step on the variant ELFs, see docs/complexity.md)
 /// over 35 of the 2,599 samples of BROAD trial 02 at 26 Hz, spread over rest and motion.
 inline const char* recorded_steps_json() {
-  return "{\"variant\": \"kf_float\", \"step_cycles_mean\": 19757, \"soft_double_cycles_mean\": 937}"
-         "{\"variant\": \"kf_q16_16\", \"step_cycles_mean\": 32509, \"soft_double_cycles_mean\": 15964}"
-         "{\"variant\": \"kf_q1_31\", \"step_cycles_mean\": 24773, \"soft_double_cycles_mean\": 9763}"
-         "{\"variant\": \"ekf_float\", \"step_cycles_mean\": 29373, \"soft_double_cycles_mean\": 1055}"
-         "{\"variant\": \"ekf_q16_16\", \"step_cycles_mean\": 42624, \"soft_double_cycles_mean\": 20923}"
-         "{\"variant\": \"ekf_q1_31\", \"step_cycles_mean\": 34037, \"soft_double_cycles_mean\": 13487}"
-         "{\"variant\": \"ukf_float\", \"step_cycles_mean\": 69535, \"soft_double_cycles_mean\": 1291}"
-         "{\"variant\": \"ukf_q16_16\", \"step_cycles_mean\": 73536, \"soft_double_cycles_mean\": 26614}"
-         "{\"variant\": \"ukf_q1_31\", \"step_cycles_mean\": 72658, \"soft_double_cycles_mean\": 24541}"
-         "{\"variant\": \"hybrid_float\", \"step_cycles_mean\": 57423, \"soft_double_cycles_mean\": 1291}"
-         "{\"variant\": \"hybrid_q16_16\", \"step_cycles_mean\": 62935, \"soft_double_cycles_mean\": 24762}"
-         "{\"variant\": \"hybrid_q1_31\", \"step_cycles_mean\": 61796, \"soft_double_cycles_mean\": 22682}"
+  return "{\"variant\": \"kf_float\", \"step_cycles_mean\": 18934, \"soft_double_cycles_mean\": 937}"
+         "{\"variant\": \"kf_q16_16\", \"step_cycles_mean\": 32516, \"soft_double_cycles_mean\": 15964}"
+         "{\"variant\": \"kf_q1_31\", \"step_cycles_mean\": 24780, \"soft_double_cycles_mean\": 9763}"
+         "{\"variant\": \"ekf_float\", \"step_cycles_mean\": 28999, \"soft_double_cycles_mean\": 1055}"
+         "{\"variant\": \"ekf_q16_16\", \"step_cycles_mean\": 42664, \"soft_double_cycles_mean\": 20923}"
+         "{\"variant\": \"ekf_q1_31\", \"step_cycles_mean\": 34075, \"soft_double_cycles_mean\": 13487}"
+         "{\"variant\": \"ukf_float\", \"step_cycles_mean\": 68395, \"soft_double_cycles_mean\": 1291}"
+         "{\"variant\": \"ukf_q16_16\", \"step_cycles_mean\": 73303, \"soft_double_cycles_mean\": 26614}"
+         "{\"variant\": \"ukf_q1_31\", \"step_cycles_mean\": 72182, \"soft_double_cycles_mean\": 24541}"
+         "{\"variant\": \"hybrid_float\", \"step_cycles_mean\": 56858, \"soft_double_cycles_mean\": 1291}"
+         "{\"variant\": \"hybrid_q16_16\", \"step_cycles_mean\": 62417, \"soft_double_cycles_mean\": 24762}"
+         "{\"variant\": \"hybrid_q1_31\", \"step_cycles_mean\": 61534, \"soft_double_cycles_mean\": 22682}"
          "{\"variant\": \"fast_ekf_float\", \"step_cycles_mean\": 6371, \"soft_double_cycles_mean\": 0}"
          "{\"variant\": \"fast_ekf_q16_16\", \"step_cycles_mean\": 1696, \"soft_double_cycles_mean\": 0}";
 }

@@ -510,6 +510,12 @@ constexpr PredictCost ukf_linear_predict(count_t n, count_t p) noexcept {
 /// update(measurement, z): points re-drawn from (x, P), 2n+1 calls of h, predicted measurement,
 /// S (+ R), Pxz, y = z - z^, LDL^T test of S, LAPACK-order inverse, NIS, K = Pxz S^-1,
 /// x + K y, P - K (S K^T) on the lower triangle.
+/// The UKF formulas count the path Counted<T> and fixed point take. float and double with
+/// symmetrisation on (the default) take host-speed variants that this count does not model:
+/// weighted sums as Eigen products, a 2 x 2 S by its closed-form inverse, P+ = P - Pxz K^T
+/// (one m x m x n product fewer) and the 2 x 2 Cholesky's second pivot off the root's chain
+/// (docs/host_speed.md). On the Cortex-M0+ tilt case the float step measured within 3 % of
+/// the prediction made from these counts (docs/complexity.md, closed loop).
 constexpr UpdateCost ukf_update(count_t n, count_t m, Arithmetic a = Arithmetic::floating) noexcept {
   const count_t s = 2 * n + 1;
   UpdateCost c;
