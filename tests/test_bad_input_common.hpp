@@ -21,6 +21,7 @@
 #pragma once
 
 #include <microkf_test/catch.hpp>
+#include <microkf_test/scalar_limits.hpp>
 
 #include <microkf/detail/chi_square_gate.hpp>
 #include <microkf/extended_kalman_filter.hpp>
@@ -63,15 +64,7 @@ constexpr double var() {  // stored variance of one unit of s
   return Scale<T>::c * Scale<T>::s * Scale<T>::s;
 }
 
-/// The largest finite value of the scalar, as double.
-template <class T>
-double largest() {
-  if constexpr (microkf::is_fixed_point_v<T>) {
-    return microkf::to_double(T::max());
-  } else {
-    return static_cast<double>(std::numeric_limits<T>::max());
-  }
-}
+using microkf_test::largest;
 
 /// T(v) without leaving the caller's overflow flag raised (test set-up, not a filter step).
 template <class T>

@@ -9,6 +9,7 @@
 #include <microkf_test/catch.hpp>
 #include <microkf_test/derived_tolerance.hpp>
 #include <microkf_test/kf_replay.hpp>
+#include <microkf_test/scalar_limits.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -203,14 +204,7 @@ struct Snapshot {
   }
 };
 
-template <class T>
-double largest() {
-  if constexpr (microkf::is_fixed_point_v<T>) {
-    return microkf::to_double(T::max());
-  } else {
-    return static_cast<double>(std::numeric_limits<T>::max());
-  }
-}
+using microkf_test::largest;
 
 } // namespace
 
