@@ -33,30 +33,10 @@ template <class T, int N, int M, int Nu>
 ReplayReport replay_sqrt(const OracleCase& c, const FilterOptions& options, double a,
                          const ReplayTolerance& tol) {
   using microkf_test::to_scalar;
-  using SR = microkf::SquareRootKalmanFilter<T, N, M, Nu>;
-  SR f(to_scalar<T, N, 1>(c.x0, a), to_scalar<T, N, N>(c.P0, a * a), options);
+  microkf::SquareRootKalmanFilter<T, N, M, Nu> f(to_scalar<T, N, 1>(c.x0, a),
+                                                 to_scalar<T, N, N>(c.P0, a * a), options);
   REQUIRE(f.valid());
-  const auto F = to_scalar<T, N, N>(*c.F);
-  const auto H = to_scalar<T, M, N>(*c.H);
-  const auto Q = to_scalar<T, N, N>(c.Q, a * a);
-  typename SR::InputMatrix B;
-  if constexpr (Nu > 0) B = to_scalar<T, N, Nu>(*c.B, a);
-  const Eigen::MatrixXd D = a * Eigen::MatrixXd::Identity(M, M);
-  return microkf_test::replay(
-      f, c, options, a, D, tol,
-      [&](SR& s, const microkf_test::OracleStep& st) {
-        if constexpr (Nu > 0) {
-          return s.predict(F, B, to_scalar<T, Nu, 1>(*st.u), Q);
-        } else {
-          (void)st;
-          return s.predict(F, Q);
-        }
-      },
-      [&](SR& s, const microkf_test::OracleStep& st, const Eigen::MatrixXd& z,
-          typename SR::template Gain<M>& K) {
-        const Eigen::MatrixXd& Rd = st.R_override ? *st.R_override : c.R;
-        return s.update(H, to_scalar<T, M, M>(Rd, a * a), to_scalar<T, M, 1>(z), K);
-      });
+  return microkf_test::replay_linear(f, c, options, a, tol);
 }
 
 template <int N, int M, int Nu>

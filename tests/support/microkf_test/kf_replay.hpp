@@ -130,22 +130,24 @@ ReplayReport replay(Filter& filter, const OracleCase& c, const microkf::FilterOp
   return rep;
 }
 
-/// A KF reference file with the state scaled by a (z' = a z, B' = a B, Q' = a^2 Q, R' = a^2 R;
-/// F and H and hence K and the NIS are unchanged: a uniform change of units).
-template <class T, int N, int M, int Nu>
-ReplayReport replay_kf(const OracleCase& c, const microkf::FilterOptions& options, double a,
-                       const ReplayTolerance& tol) {
-  using KF = microkf::KalmanFilter<T, N, M, Nu>;
-  KF kf(to_scalar<T, N, 1>(c.x0, a), to_scalar<T, N, N>(c.P0, a * a), options);
+/// A KF reference file replayed through a linear filter taking (F[, B, u], Q) and (H, R, z, K)
+/// per call (the KalmanFilter, the SquareRootKalmanFilter), already constructed from the file's
+/// x0 and P0 in scaled units, with the state scaled by a (z' = a z, B' = a B, Q' = a^2 Q,
+/// R' = a^2 R; F and H and hence K and the NIS are unchanged: a uniform change of units).
+template <class Filter>
+ReplayReport replay_linear(Filter& filter, const OracleCase& c, const microkf::FilterOptions& options,
+                           double a, const ReplayTolerance& tol) {
+  using T = typename Filter::Scalar;
+  constexpr int N = Filter::states, M = Filter::measurements, Nu = Filter::inputs;
   const auto F = to_scalar<T, N, N>(*c.F);
   const auto H = to_scalar<T, M, N>(*c.H);
   const auto Q = to_scalar<T, N, N>(c.Q, a * a);
-  typename KF::InputMatrix B;
+  typename Filter::InputMatrix B;
   if constexpr (Nu > 0) B = to_scalar<T, N, Nu>(*c.B, a);
   const Eigen::MatrixXd D = a * Eigen::MatrixXd::Identity(M, M);
   return replay(
-      kf, c, options, a, D, tol,
-      [&](KF& f, const OracleStep& s) {
+      filter, c, options, a, D, tol,
+      [&](Filter& f, const OracleStep& s) {
         if constexpr (Nu > 0) {
           return f.predict(F, B, to_scalar<T, Nu, 1>(*s.u), Q);
         } else {
@@ -153,10 +155,20 @@ ReplayReport replay_kf(const OracleCase& c, const microkf::FilterOptions& option
           return f.predict(F, Q);
         }
       },
-      [&](KF& f, const OracleStep& s, const Eigen::MatrixXd& z, typename KF::template Gain<M>& K) {
+      [&](Filter& f, const OracleStep& s, const Eigen::MatrixXd& z,
+          typename Filter::template Gain<M>& K) {
         const Eigen::MatrixXd& Rd = s.R_override ? *s.R_override : c.R;
         return f.update(H, to_scalar<T, M, M>(Rd, a * a), to_scalar<T, M, 1>(z), K);
       });
+}
+
+/// A KF reference file through the KalmanFilter, state scaled by a (replay_linear).
+template <class T, int N, int M, int Nu>
+ReplayReport replay_kf(const OracleCase& c, const microkf::FilterOptions& options, double a,
+                       const ReplayTolerance& tol) {
+  microkf::KalmanFilter<T, N, M, Nu> kf(to_scalar<T, N, 1>(c.x0, a), to_scalar<T, N, N>(c.P0, a * a),
+                                         options);
+  return replay_linear(kf, c, options, a, tol);
 }
 
 /// The README's rule on x_prior, P_prior, x_post, P_post, y, S, K (relative tolerances, or
