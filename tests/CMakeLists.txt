@@ -84,6 +84,8 @@ microkf_add_test(test_consistency_tilt test_consistency_tilt.cpp)
 target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
 
 microkf_add_test(test_kalman_filter_scalars test_kalman_filter_scalars.cpp)
+# The scaled KF: physical models on fixed point, units chosen and moved by the filter.
+microkf_add_test(test_scaled_kalman_filter test_scaled_kalman_filter.cpp)
 microkf_add_test(test_extended_kalman_filter_scalars test_extended_kalman_filter_scalars.cpp)
 
 # The tilt case study (examples/tilt): model, host pipeline, runners on the shipped recording.

@@ -1,0 +1,941 @@
+// Scaled<KalmanFilter<T, N, M, Nu>>: the linear Kalman filter with a model in physical units,
+// run in power-of-two units that the filter chooses and moves (docs/fixed_point.md).
+//
+//   microkf::LinearModel<2, 1, 1> model;                  // F, B, Q, H, R in physical units
+//   model.F << 1, -dt, 0, 1;  ...
+//   microkf::Scaled<microkf::KalmanFilter<microkf::q16_16, 2, 1, 1>> kf{model, x0, P0};
+//   kf.predict(u);  kf.update(z);                         // physical inputs (double)
+//   kf.predict_raw(u_words, u_exponent);                  // or words: value = word 2^exponent
+//   double angle = kf.x()(0);                             // physical read-back
+//
+// Stored quantities (docs/fixed_point.md, "Scaling a filter exactly"): every state i in a unit
+// 2^e_i, every measurement row k in 2^f_k, every input l in 2^g_l, and the covariance with one
+// more exponent c:
+//   x~ = D^-1 x,  P~ = 2^c D^-1 P D^-1,  F~ = D^-1 F D,  B~ = D^-1 B G,  Q~ = 2^c D^-1 Q D^-1,
+//   H~ = E^-1 H D,  R~ = 2^c E^-1 R E^-1,  z~ = E^-1 z,  u~ = G^-1 u
+// with D = diag(2^e), E = diag(2^f), G = diag(2^g). Every Kalman equation is invariant under it
+// (K~ = D^-1 K E; the NIS and the gate scale by 2^-c), so the filter is the same filter and
+// only the ranges move. Changing a unit is a shift of the stored words (exact when refining,
+// one rounding when coarsening); the model's constants are kept as 31-bit normalised mantissas
+// and re-expressed with one rounding from those, never from a previous unit.
+//
+// On float and double (and Counted) every exponent is 0 and no rule runs: the step is the
+// wrapped KalmanFilter's step on the same matrices, bit for bit.
+//
+// How the units move (fixed point; ScalingOptions::schedule): before every predict and update
+// (scaling/detail/unit_rules.hpp)
+//   - each state takes the finest unit in which its extent |x~| + 4 sigma~ is at most a quarter
+//     of the range, refining only with a factor 2 to spare (so it does not oscillate);
+//   - a state that a measurement row does not observe keeps that row's last gain |K~| below
+//     half the range (Q1.31: below 1/2);
+//   - off-diagonal transition coefficients keep 2^min_coefficient_bits ulp and stay below half
+//     the range;
+//   - f_k is the finest unit with |H~_kj| <= 1, g_l the coarsest with |B~_il| <= 1;
+//   - c is the largest covariance exponent with every diagonal of P~, Q~, R~ inside
+//     UnitBounds::covariance_bits (raised only with a factor 4 to spare).
+// Process noise is accumulated 32 bits below the ulp and released into P once it is a few ulp
+// (ScalingOptions::release_noise_bits): noise below the resolution never vanishes, and its sum
+// over the run is exact. An update that saturates is retried in coarser units.
+//
+// Every step returns the wrapped filter's Status and, like it, leaves the state (x, P, units,
+// accumulated noise) exactly as it was when it is not Status::ok. No heap, no exceptions; no
+// floating point per step on fixed point when the inputs are given as words (predict_raw,
+// update_raw). Construction and set_model() convert the double model once.
+#pragma once
+
+#include "microkf/kalman_filter.hpp"
+#include "microkf/linear_model.hpp"
+#include "microkf/scalar/fixed.hpp"
+#include "microkf/scaling/detail/power_of_two.hpp"
+#include "microkf/scaling/detail/unit_rules.hpp"
+#include "microkf/scaling/scaling_options.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+namespace microkf {
+
+namespace detail {
+
+template <class T>
+struct is_fixed_word : std::false_type {};
+template <int I, int F>
+struct is_fixed_word<Fixed<I, F>> : std::true_type {};
+/// True for the scalars whose units a scaled filter moves: Fixed<I, F> itself (not wrappers).
+template <class T>
+inline constexpr bool is_fixed_word_v = is_fixed_word<T>::value;
+
+/// The wrapped filter, with the gate threshold settable in stored units (NIS~ = NIS 2^-c), so
+/// that a change of c never converts a double on the target.
+template <class T, int N, int M, int Nu>
+class ScaledKalmanCore : public KalmanFilter<T, N, M, Nu> {
+public:
+  using KalmanFilter<T, N, M, Nu>::KalmanFilter;
+  void set_stored_gate(const T& g) noexcept { this->gate_ = g; }
+};
+
+} // namespace detail
+
+/// A filter whose model is given in physical units and whose scalars are stored in units it
+/// chooses. Specialised for KalmanFilter (this header).
+template <class Filter>
+class Scaled;
+
+template <class T, int N, int M, int Nu>
+class Scaled<KalmanFilter<T, N, M, Nu>> {
+public:
+  using Filter = KalmanFilter<T, N, M, Nu>;
+  using Scalar = T;
+  using Model = LinearModel<N, M, Nu>;
+  static constexpr int states = N;
+  static constexpr int measurements = M;
+  static constexpr int inputs = Nu;
+  /// Whether this scalar moves units (Fixed<I, F>); float, double and Counted keep unit 1.
+  static constexpr bool scales = detail::is_fixed_word_v<T>;
+
+  using State = typename Filter::State;
+  using Covariance = typename Filter::Covariance;
+  using Input = typename Filter::Input;
+  using Measurement = typename Filter::Measurement;
+  using MeasurementNoise = typename Filter::MeasurementNoise;
+  using PhysicalState = Eigen::Matrix<double, N, 1>;
+  using PhysicalCovariance = Eigen::Matrix<double, N, N>;
+  using PhysicalInput = Eigen::Matrix<double, Nu, 1>;
+  using PhysicalMeasurement = Eigen::Matrix<double, M, 1>;
+  using PhysicalMeasurementNoise = Eigen::Matrix<double, M, M>;
+
+  /// Builds the filter from a physical model and prior. status() says whether that succeeded:
+  /// invalid_input for a NaN/Inf anywhere or a negative variance on P0's diagonal, saturated
+  /// when x0 or P0 does not fit the format in any unit the limits allow. A filter whose
+  /// status() is not ok returns that status from every step until reset() succeeds.
+  Scaled(const Model& model, const PhysicalState& x0, const PhysicalCovariance& P0,
+         const FilterOptions& options = FilterOptions{},
+         const ScalingOptions& scaling = ScalingOptions{}) noexcept
+      : filter_(State::Zero(), Covariance::Zero(), options), scaling_(scaling) {
+    e_.fill(0);
+    e_fixed_.fill(false);
+    f_.fill(0);
+    g_.fill(0);
+    set_model(model);
+    if (status_ == Status::ok) status_ = reset(x0, P0);
+  }
+
+  /// Status of the last construction, set_model() or reset().
+  Status status() const noexcept { return status_; }
+
+  /// Replaces the model (set-up cost: converts it from double). The units stay; the schedule
+  /// moves them at the next step if the new model needs it.
+  Status set_model(const Model& model) noexcept {
+    bool valid = true;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        nF_[idx(i, j)] = detail::Normalised::from_double(model.F(i, j), &valid);
+        if (!valid) return status_ = Status::invalid_input;
+        nQ_[idx(i, j)] = detail::Normalised::from_double(model.Q(i, j), &valid);
+        if (!valid) return status_ = Status::invalid_input;
+      }
+      for (int l = 0; l < Nu; ++l) {
+        nB_[static_cast<std::size_t>(i * (Nu > 0 ? Nu : 1) + l)] =
+            detail::Normalised::from_double(model.B(i, l), &valid);
+        if (!valid) return status_ = Status::invalid_input;
+      }
+    }
+    for (int k = 0; k < M; ++k) {
+      for (int j = 0; j < N; ++j) {
+        nH_[static_cast<std::size_t>(k * N + j)] = detail::Normalised::from_double(model.H(k, j), &valid);
+        if (!valid) return status_ = Status::invalid_input;
+      }
+      for (int l = 0; l < M; ++l) {
+        nR_[static_cast<std::size_t>(k * M + l)] = detail::Normalised::from_double(model.R(k, l), &valid);
+        if (!valid) return status_ = Status::invalid_input;
+      }
+      if (model.R(k, k) < 0.0) return status_ = Status::invalid_input;
+    }
+    for (int i = 0; i < N; ++i) {
+      if (model.Q(i, i) < 0.0) return status_ = Status::invalid_input;
+    }
+    if constexpr (!scales) {
+      F_ = model.F.template cast<T>();
+      B_ = model.B.template cast<T>();
+      Q_ = model.Q.template cast<T>();
+      H_ = model.H.template cast<T>();
+      R_ = model.R.template cast<T>();
+    } else {
+      n_gate_ = detail::Normalised::from_double(filter_.options().gate_threshold, &valid);
+      if (!(filter_.options().gate_threshold > 0.0)) n_gate_ = detail::Normalised{};
+      derive_units();
+      convert_model();
+    }
+    status_ = Status::ok;
+    return status_;
+  }
+
+  /// Re-initialises the state and covariance (physical units) and chooses the units for them.
+  Status reset(const PhysicalState& x0, const PhysicalCovariance& P0) noexcept {
+    for (int i = 0; i < N; ++i) {
+      if (!std::isfinite(x0(i)) || !(P0(i, i) >= 0.0)) return status_ = Status::invalid_input;
+      for (int j = 0; j < N; ++j) {
+        if (!std::isfinite(P0(i, j))) return status_ = Status::invalid_input;
+      }
+    }
+    if constexpr (!scales) {
+      filter_.reset(x0.template cast<T>(), P0.template cast<T>());
+      return status_ = Status::ok;
+    } else {
+      acc_.fill(0);
+      have_gain_ = false;
+      choose_initial_units(x0, P0);
+      const bool raised = overflow_flag();
+      clear_overflow_flag();
+      State x;
+      Covariance P;
+      for (int i = 0; i < N; ++i) {
+        x(i) = T(std::ldexp(x0(i), -e_[static_cast<std::size_t>(i)]));
+        for (int j = 0; j < N; ++j) {
+          P(i, j) = T(std::ldexp(P0(i, j), c_ - e_[static_cast<std::size_t>(i)] -
+                                                  e_[static_cast<std::size_t>(j)]));
+        }
+      }
+      const bool saturated = overflow_flag();
+      set_overflow_flag(raised);
+      if (saturated) return status_ = Status::saturated;
+      filter_.reset(x, P);
+      if (scaling_.schedule) schedule_units();
+      note_resolution();
+      return status_ = Status::ok;
+    }
+  }
+
+  // ---- steps ------------------------------------------------------------------------------
+
+  /// x = F x, P = F P F^T + Q.
+  Status predict() noexcept {
+    return predict_core(nullptr, 0, nullptr);
+  }
+
+  /// x = F x + B u, P = F P F^T + Q, u in physical units.
+  Status predict(const PhysicalInput& u) noexcept { return predict_core(nullptr, 0, &u); }
+
+  /// As predict(u) with u given as words: physical u_l = u(l) 2^exponent (for Fixed, the word's
+  /// value; a change of unit is a shift, no floating point).
+  Status predict_raw(const Input& u, int exponent = 0) noexcept {
+    return predict_core(&u, exponent, nullptr);
+  }
+
+  /// Update with the model's H and R; z in physical units.
+  UpdateResult<T, M> update(const PhysicalMeasurement& z) noexcept {
+    return update_core(nullptr, 0, &z, nullptr, 0, nullptr);
+  }
+  /// Update with this call's R (physical units) instead of the model's.
+  UpdateResult<T, M> update(const PhysicalMeasurement& z, const PhysicalMeasurementNoise& R) noexcept {
+    return update_core(nullptr, 0, &z, nullptr, 0, &R);
+  }
+  /// Update with z as words: physical z_k = z(k) 2^exponent.
+  UpdateResult<T, M> update_raw(const Measurement& z, int exponent = 0) noexcept {
+    return update_core(&z, exponent, nullptr, nullptr, 0, nullptr);
+  }
+  /// Update with z and this call's R as words: physical R_kl = R(k, l) 2^R_exponent.
+  UpdateResult<T, M> update_raw(const Measurement& z, int z_exponent, const MeasurementNoise& R,
+                                int R_exponent) noexcept {
+    return update_core(&z, z_exponent, nullptr, &R, R_exponent, nullptr);
+  }
+
+  // ---- read-back --------------------------------------------------------------------------
+
+  /// The state in physical units.
+  PhysicalState x() const noexcept {
+    PhysicalState v;
+    for (int i = 0; i < N; ++i) v(i) = std::ldexp(to_double(filter_.x()(i)), exponent_of(i));
+    return v;
+  }
+  /// The covariance in physical units.
+  PhysicalCovariance P() const noexcept {
+    PhysicalCovariance v;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        v(i, j) = std::ldexp(to_double(filter_.P()(i, j)), exponent_of(i) + exponent_of(j) - c_);
+      }
+    }
+    return v;
+  }
+  /// The stored words: x(i) = x_stored()(i) 2^state_exponent(i),
+  /// P(i, j) = P_stored()(i, j) 2^(state_exponent(i) + state_exponent(j) - covariance_exponent()).
+  const State& x_stored() const noexcept { return filter_.x(); }
+  const Covariance& P_stored() const noexcept { return filter_.P(); }
+  int state_exponent(int i) const noexcept { return exponent_of(i); }
+  int covariance_exponent() const noexcept { return c_; }
+  /// Measurement row k is stored in units of 2^measurement_exponent(k): the innovation and S
+  /// of an UpdateResult are stored values (S with the covariance exponent too, like P).
+  int measurement_exponent(int k) const noexcept { return f_[static_cast<std::size_t>(k)]; }
+  int input_exponent(int l) const noexcept { return g_[static_cast<std::size_t>(l)]; }
+  /// The wrapped filter (its x, P, and the options it runs with).
+  const Filter& filter() const noexcept { return filter_; }
+
+  /// Fixes state i's unit at 2^exponent (the schedule leaves it there) and re-expresses the
+  /// filter in it; release_state_exponent(i) hands it back to the schedule. No effect on
+  /// float and double.
+  void fix_state_exponent(int i, int exponent) noexcept {
+    if constexpr (scales) {
+      auto e = e_;
+      e[static_cast<std::size_t>(i)] = clamp_exponent(exponent);
+      e_fixed_[static_cast<std::size_t>(i)] = true;
+      apply_units(e, c_);
+    } else {
+      (void)i;
+      (void)exponent;
+    }
+  }
+  void release_state_exponent(int i) noexcept { e_fixed_[static_cast<std::size_t>(i)] = false; }
+
+  /// Sticky ScalingWarning bits since construction or the last clear.
+  std::uint8_t scaling_warnings() const noexcept { return warnings_; }
+  void clear_scaling_warnings() noexcept { warnings_ = scaling_ok; }
+  const ScalingOptions& scaling_options() const noexcept { return scaling_; }
+
+private:
+  using Transition = typename Filter::Transition;
+  using InputMatrix = typename Filter::InputMatrix;
+  using MeasurementMatrix = typename Filter::MeasurementMatrix;
+  using Gain = Eigen::Matrix<T, N, M>;
+  static constexpr int kNuSlots = Nu > 0 ? Nu : 1;
+  static constexpr int kNone = -1000000;  // "no bound" for the exponent rules
+
+  static constexpr std::size_t idx(int i, int j) noexcept { return static_cast<std::size_t>(i * N + j); }
+  int exponent_of(int i) const noexcept { return e_[static_cast<std::size_t>(i)]; }
+  int clamp_exponent(int e) noexcept {
+    if (e < scaling_.min_exponent) {
+      warnings_ |= exponent_limit;
+      return scaling_.min_exponent;
+    }
+    if (e > scaling_.max_exponent) {
+      warnings_ |= exponent_limit;
+      return scaling_.max_exponent;
+    }
+    return e;
+  }
+
+  static constexpr int frac_bits() noexcept {
+    if constexpr (scales) {
+      return T::frac_bits;
+    } else {
+      return 0;
+    }
+  }
+
+  // ---- the step drivers -------------------------------------------------------------------
+
+  Status predict_core(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys) noexcept {
+    if (status_ != Status::ok) return status_;
+    if constexpr (!scales) {
+      (void)u_raw;
+      (void)u_exponent;
+      if constexpr (Nu > 0) {
+        if (u_phys) return filter_.predict(F_, B_, u_phys->template cast<T>(), Q_);
+        if (u_raw && u_exponent == 0) return filter_.predict(F_, B_, *u_raw, Q_);
+        if (u_raw) return filter_.predict(F_, B_, (*u_raw * T(std::ldexp(1.0, u_exponent))).eval(), Q_);
+      }
+      (void)u_phys;
+      return filter_.predict(F_, Q_);
+    } else {
+      const Snapshot before = snapshot();
+      if (scaling_.schedule) schedule_units();
+      Status s = Status::saturated;
+      for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
+        const auto acc_before = acc_;
+        const Covariance Q = release_noise();
+        if constexpr (Nu > 0) {
+          if (u_raw || u_phys) {
+            bool saturated = false;
+            const Input u = convert_input(u_raw, u_exponent, u_phys, saturated);
+            s = saturated ? Status::saturated : filter_.predict(F_, B_, u, Q);
+          } else {
+            s = filter_.predict(F_, Q);
+          }
+        } else {
+          (void)u_raw;
+          (void)u_exponent;
+          (void)u_phys;
+          s = filter_.predict(F_, Q);
+        }
+        if (s == Status::ok) break;
+        acc_ = acc_before;
+        if (s != Status::saturated || attempt == scaling_.max_retries || !scaling_.schedule) break;
+        if (!coarsen_for_retry(/*all=*/true)) break;
+        warnings_ |= retried;
+      }
+      if (s == Status::ok) {
+        note_resolution();
+      } else {
+        restore(before);
+      }
+      return s;
+    }
+  }
+
+  UpdateResult<T, M> update_core(const Measurement* z_raw, int z_exponent,
+                                 const PhysicalMeasurement* z_phys, const MeasurementNoise* R_raw,
+                                 int R_exponent, const PhysicalMeasurementNoise* R_phys) noexcept {
+    if (status_ != Status::ok) {
+      UpdateResult<T, M> r;
+      r.status = status_;
+      r.innovation.setZero();
+      r.S.setZero();
+      return r;
+    }
+    if constexpr (!scales) {
+      // Words at an exponent: value = word 2^exponent (exact on IEEE types).
+      const MeasurementNoise R = R_phys ? R_phys->template cast<T>().eval()
+                                        : (R_raw ? (*R_raw * T(std::ldexp(1.0, R_exponent))).eval() : R_);
+      if (z_phys) return filter_.update(H_, R, z_phys->template cast<T>().eval());
+      if (z_exponent == 0) return filter_.update(H_, R, *z_raw);
+      return filter_.update(H_, R, (*z_raw * T(std::ldexp(1.0, z_exponent))).eval());
+    } else {
+      // This call's R, as normalised constants (z and R words are shifted, never converted).
+      std::array<detail::Normalised, M * M> call_R{};
+      const std::array<detail::Normalised, M * M>* nR = &nR_;
+      if (R_phys || R_raw) {
+        for (int k = 0; k < M; ++k) {
+          for (int l = 0; l < M; ++l) {
+            auto& n = call_R[static_cast<std::size_t>(k * M + l)];
+            if (R_phys) {
+              bool valid = true;
+              n = detail::Normalised::from_double((*R_phys)(k, l), &valid);
+              if (!valid) return invalid_update();
+            } else {
+              n = normalise_word((*R_raw)(k, l).raw(), R_exponent - T::frac_bits);
+            }
+          }
+          if (call_R[static_cast<std::size_t>(k * M + k)].mantissa < 0) return invalid_update();
+        }
+        nR = &call_R;
+      }
+      if (z_phys) {
+        for (int k = 0; k < M; ++k) {
+          if (!std::isfinite((*z_phys)(k))) return invalid_update();
+        }
+      }
+      const Snapshot before = snapshot();
+      if (scaling_.schedule) schedule_units(nR);
+      UpdateResult<T, M> r;
+      Gain K;
+      for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
+        bool saturated = false;
+        const Measurement z = convert_measurement(z_raw, z_exponent, z_phys, saturated);
+        const MeasurementNoise R = convert_noise(*nR, saturated);
+        if (saturated) {
+          r = UpdateResult<T, M>{};
+          r.status = Status::saturated;
+          r.innovation.setZero();
+          r.S.setZero();
+        } else {
+          r = filter_.update(H_, R, z, K);
+          for (int k = 0; k < M; ++k) {
+            const bool nonzero = !(*nR)[static_cast<std::size_t>(k * M + k)].is_zero();
+            if (nonzero && R(k, k).raw() < (std::int32_t{1} << scaling_.warn_variance_bits)) {
+              warnings_ |= noise_low;
+            }
+          }
+        }
+        if (r.status != Status::saturated || attempt == scaling_.max_retries || !scaling_.schedule) {
+          break;
+        }
+        // First retry: the gain of unobserved states (coarsening those shrinks K~ and leaves
+        // H~); later ones: every state (values, innovation).
+        if (!coarsen_for_retry(/*all=*/saturated || attempt > 0)) break;
+        warnings_ |= retried;
+      }
+      if (r.status == Status::ok) {
+        const bool batch_gain = !(filter_.options().sequential_update && M > 1);
+        if (batch_gain) {
+          gain_ = K;
+          have_gain_ = true;
+        }
+        note_resolution();
+      } else {
+        restore(before);
+      }
+      return r;
+    }
+  }
+
+  /// What a step may change besides the wrapped filter's x and P: restored, bit for bit, when
+  /// the step does not succeed (the schedule and the retries move units before the outcome is
+  /// known).
+  struct Snapshot {
+    State x;
+    Covariance P;
+    std::array<int, N> e;
+    int c;
+    std::array<std::int64_t, N * N> acc;
+    Gain gain;
+    bool have_gain;
+  };
+  Snapshot snapshot() const noexcept {
+    return Snapshot{filter_.x(), filter_.P(), e_, c_, acc_, gain_, have_gain_};
+  }
+  void restore(const Snapshot& s) noexcept {
+    if (s.e != e_ || s.c != c_) {
+      e_ = s.e;
+      c_ = s.c;
+      derive_units();
+      convert_model();
+    }
+    filter_.set_x(s.x);
+    filter_.set_P(s.P);
+    acc_ = s.acc;
+    gain_ = s.gain;
+    have_gain_ = s.have_gain;
+  }
+
+  UpdateResult<T, M> invalid_update() const noexcept {
+    UpdateResult<T, M> r;
+    r.status = Status::invalid_input;
+    r.innovation.setZero();
+    r.S.setZero();
+    return r;
+  }
+
+  // ---- conversions (fixed point) ----------------------------------------------------------
+
+  /// A raw word of value word 2^value_exponent as a normalised constant (integer only).
+  static detail::Normalised normalise_word(std::int32_t word, int value_exponent) noexcept {
+    detail::Normalised n;
+    if (word == 0) return n;
+    const std::uint32_t m = detail::magnitude32(word);
+    const int shift = 31 - detail::bit_length(m);  // |m| << shift in [2^30, 2^31]
+    std::uint64_t mm = static_cast<std::uint64_t>(m) << shift;
+    int e = value_exponent - shift;
+    if (mm == 0x80000000u) {  // INT32_MIN: 2^31
+      mm >>= 1;
+      ++e;
+    }
+    n.mantissa = word < 0 ? -static_cast<std::int32_t>(mm) : static_cast<std::int32_t>(mm);
+    n.exponent = e;
+    return n;
+  }
+
+  Input convert_input(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
+                      bool& saturated) const noexcept {
+    Input u;
+    for (int l = 0; l < Nu; ++l) {
+      const int g = g_[static_cast<std::size_t>(l)];
+      detail::RawResult w{0, false};
+      if (u_raw) {
+        w = detail::shift_raw((*u_raw)(l).raw(), u_exponent - g);
+      } else {
+        w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*u_phys)(l), -g));
+      }
+      saturated = saturated || w.saturated;
+      u(l) = T::from_raw(w.raw);
+    }
+    return u;
+  }
+
+  Measurement convert_measurement(const Measurement* z_raw, int z_exponent,
+                                  const PhysicalMeasurement* z_phys, bool& saturated) const noexcept {
+    Measurement z;
+    for (int k = 0; k < M; ++k) {
+      const int f = f_[static_cast<std::size_t>(k)];
+      detail::RawResult w{0, false};
+      if (z_raw) {
+        w = detail::shift_raw((*z_raw)(k).raw(), z_exponent - f);
+      } else {
+        w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*z_phys)(k), -f));
+      }
+      saturated = saturated || w.saturated;
+      z(k) = T::from_raw(w.raw);
+    }
+    return z;
+  }
+
+  MeasurementNoise convert_noise(const std::array<detail::Normalised, M * M>& nR,
+                                 bool& saturated) const noexcept {
+    MeasurementNoise R;
+    for (int k = 0; k < M; ++k) {
+      for (int l = 0; l < M; ++l) {
+        const auto w = nR[static_cast<std::size_t>(k * M + l)].template to_raw<T::frac_bits>(
+            f_[static_cast<std::size_t>(k)] + f_[static_cast<std::size_t>(l)] - c_);
+        saturated = saturated || w.saturated;
+        R(k, l) = T::from_raw(w.raw);
+      }
+    }
+    return R;
+  }
+
+  /// F~, B~, H~, R~ and the extended Q~ in the current units, each from its normalised constant.
+  void convert_model() noexcept {
+    constexpr int FB = T::frac_bits;
+    for (int i = 0; i < N; ++i) {
+      const int ei = exponent_of(i);
+      for (int j = 0; j < N; ++j) {
+        F_(i, j) = T::from_raw(nF_[idx(i, j)].template to_raw<FB>(ei - exponent_of(j)).raw);
+        bool sat = false;
+        Qw_[idx(i, j)] = nQ_[idx(i, j)].template to_wide<FB>(ei + exponent_of(j) - c_, sat);
+      }
+      for (int l = 0; l < Nu; ++l) {
+        B_(i, l) = T::from_raw(
+            nB_[static_cast<std::size_t>(i * kNuSlots + l)].template to_raw<FB>(ei - g_[static_cast<std::size_t>(l)]).raw);
+      }
+    }
+    for (int k = 0; k < M; ++k) {
+      for (int j = 0; j < N; ++j) {
+        H_(k, j) = T::from_raw(
+            nH_[static_cast<std::size_t>(k * N + j)].template to_raw<FB>(f_[static_cast<std::size_t>(k)] - exponent_of(j)).raw);
+      }
+    }
+    bool saturated = false;
+    R_ = convert_noise(nR_, saturated);
+    noise_limit_ = noise_covariance_limit(nR_);
+    filter_.set_stored_gate(n_gate_.is_zero() ? T(0) : T::from_raw(n_gate_.template to_raw<FB>(c_).raw));
+  }
+
+  /// f_k: the finest unit with |H~_kj| <= 1 (H~_kj = H_kj 2^(e_j - f_k)); g_l: the coarsest
+  /// with |B~_il| <= 1 (B~_il = B_il 2^(g_l - e_i)). Rows and columns of zeros keep 0.
+  void derive_units() noexcept {
+    for (int k = 0; k < M; ++k) {
+      int f = kNone;
+      for (int j = 0; j < N; ++j) {
+        const auto& h = nH_[static_cast<std::size_t>(k * N + j)];
+        if (!h.is_zero()) {
+          const int need = exponent_of(j) + detail::log2_ceil(h);
+          if (need > f) f = need;
+        }
+      }
+      // R~_kk = R_kk 2^(c - 2 f_k) inside covariance_bits: a noisy row takes a coarser unit
+      // (H~ below 1) rather than lowering c for every state.
+      const auto& r = nR_[static_cast<std::size_t>(k * M + k)];
+      if (!r.is_zero()) {
+        const int need = detail::ceil_half(r.log2_floor() + 1 + T::frac_bits + c_ -
+                                           detail::UnitBounds::covariance_bits(N));
+        if (f == kNone || need > f) f = need;
+      }
+      f_[static_cast<std::size_t>(k)] = f == kNone ? 0 : f;
+    }
+    // Rows correlated through R share the coarsest of their units: the L D L^T factor of S
+    // then holds the physical ratios S_kl / S_ll (in different units they scale by
+    // 2^(f_l - f_k) and leave Q1.31's range).
+    for (int pass = 0; pass + 1 < M; ++pass) {
+      for (int k = 0; k < M; ++k) {
+        for (int l = 0; l < M; ++l) {
+          if (k == l || nR_[static_cast<std::size_t>(k * M + l)].is_zero()) continue;
+          auto& fk = f_[static_cast<std::size_t>(k)];
+          const int fl = f_[static_cast<std::size_t>(l)];
+          if (fl > fk) fk = fl;
+        }
+      }
+    }
+    for (int l = 0; l < Nu; ++l) {
+      int g = -kNone;
+      for (int i = 0; i < N; ++i) {
+        const auto& b = nB_[static_cast<std::size_t>(i * kNuSlots + l)];
+        if (!b.is_zero()) {
+          const int allow = exponent_of(i) - detail::log2_ceil(b);
+          if (allow < g) g = allow;
+        }
+      }
+      g_[static_cast<std::size_t>(l)] = g == -kNone ? 0 : g;
+    }
+  }
+
+  // ---- the unit schedule ------------------------------------------------------------------
+
+  /// Set-up: each state's unit from its extent |x0| + 4 sqrt(P0_ii) (a quarter of the range at
+  /// most, with the refinement margin), then the covariance exponent from P0, Q and R.
+  void choose_initial_units(const PhysicalState& x0, const PhysicalCovariance& P0) noexcept {
+    constexpr int FB = T::frac_bits;
+    for (int i = 0; i < N; ++i) {
+      if (e_fixed_[static_cast<std::size_t>(i)]) continue;
+      // sigma~ = 2^sigma_bits raw: e = log2(sigma) + F - sigma_bits; the extent
+      // |x0| + 4 sigma at most 2^(value_bits - 1) raw.
+      const double sigma = std::sqrt(P0(i, i));
+      const double extent = std::fabs(x0(i)) + 4.0 * sigma;
+      int e = 0;
+      if (sigma > 0.0) {
+        int l = 0;
+        std::frexp(sigma, &l);  // sigma < 2^l
+        e = l + FB - detail::UnitBounds::sigma_bits;
+      }
+      if (extent > 0.0) {
+        int l = 0;
+        std::frexp(extent, &l);
+        const int need = l - (detail::UnitBounds::value_bits - 1 - FB);
+        if (sigma == 0.0 || need > e) e = need;
+      }
+      e_[static_cast<std::size_t>(i)] = clamp_exponent(e);
+    }
+    derive_units();
+    // c: the nominal exponent, lower if a diagonal of P0, Q~ or R~ would not fit.
+    const int pb = detail::UnitBounds::covariance_bits(N);
+    int c = detail::UnitBounds::covariance_exponent(N, FB);
+    for (int i = 0; i < N; ++i) {
+      if (P0(i, i) > 0.0) {
+        int l = 0;
+        std::frexp(P0(i, i), &l);  // P0_ii < 2^l: raw < 2^(l + FB + c - 2 e_i)
+        const int allow = pb - l - FB + 2 * exponent_of(i);
+        if (allow < c) c = allow;
+      }
+    }
+    const int from_noise = noise_covariance_limit(nR_);
+    if (from_noise < c) c = from_noise;
+    c_ = clamp_exponent(c);
+    convert_model();
+  }
+
+  /// The largest c with every diagonal of Q~ and R~ inside covariance_bits (current e, f).
+  int noise_covariance_limit(const std::array<detail::Normalised, M * M>& nR) const noexcept {
+    constexpr int FB = T::frac_bits;
+    const int pb = detail::UnitBounds::covariance_bits(N);
+    int c = -kNone;
+    for (int k = 0; k < M; ++k) {
+      const auto& r = nR[static_cast<std::size_t>(k * M + k)];
+      if (!r.is_zero()) {  // raw = R 2^(FB + c - 2 f) < 2^(log2_floor + 1 + FB + c - 2 f)
+        const int allow = pb - (r.log2_floor() + 1) - FB + 2 * f_[static_cast<std::size_t>(k)];
+        if (allow < c) c = allow;
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      const auto& q = nQ_[idx(i, i)];
+      if (!q.is_zero()) {
+        const int allow = pb - (q.log2_floor() + 1) - FB + 2 * exponent_of(i);
+        if (allow < c) c = allow;
+      }
+    }
+    return c;
+  }
+
+  /// The rules of the header comment on the current stored state; applies the new units if any
+  /// changed. nR: the R of the coming update (its diagonal bounds c).
+  void schedule_units(const std::array<detail::Normalised, M * M>* nR = nullptr) noexcept {
+    constexpr int FB = T::frac_bits;
+    using Bounds = detail::UnitBounds;
+    const State& x = filter_.x();
+    const Covariance& P = filter_.P();
+    std::array<int, N> e = e_;
+    // The rules couple the states through F's coefficients: a few passes reach the fixed point
+    // (every rule is a lower bound on e_i, so the passes only coarsen after the first).
+    for (int pass = 0; pass < (N > 1 ? 2 : 1); ++pass) {
+      for (int i = 0; i < N; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        if (e_fixed_[si]) continue;
+        const int ei = e_[si];  // x and P are stored at e_ (not at the provisional e)
+        int must = detail::extent_exponent(ei, x(i).raw(), P(i, i).raw(), c_, FB, Bounds::value_bits, kNone);
+        int refine =
+            detail::extent_exponent(ei, x(i).raw(), P(i, i).raw(), c_, FB, Bounds::value_bits - 1, kNone);
+        {  // sigma~ in (2^(sigma_bits - 1), 2^(sigma_bits + 1)] raw unless the value needs more
+          const int m = detail::sigma_exponent(ei, P(i, i).raw(), c_, FB, Bounds::sigma_bits + 1, kNone);
+          const int r = detail::sigma_exponent(ei, P(i, i).raw(), c_, FB, Bounds::sigma_bits, kNone);
+          if (m > must) must = m;
+          if (r > refine) refine = r;
+        }
+        const auto bound = [&](int m, int r) {
+          if (m > must) must = m;
+          if (r > refine) refine = r;
+        };
+        if (have_gain_) {  // |K~_ij| = |K_ij| 2^(f_j - e_i), rows j whose unit i does not set
+          for (int j = 0; j < M; ++j) {
+            if (sets_row_unit(i, j)) continue;
+            const int lk = detail::bit_length(detail::magnitude32(gain_(i, j).raw()));
+            if (lk > 0) bound(ei + lk - Bounds::gain_bits, ei + lk - (Bounds::gain_bits - 1));
+          }
+        }
+        for (int k = 0; k < N; ++k) {
+          if (k == i) continue;
+          const int ek = e[static_cast<std::size_t>(k)];
+          // Column i: F~_ki = F_ki 2^(e_i - e_k) keeps min_coefficient_bits ulp (one bit of
+          // hysteresis): raw >= 2^(log2_floor + FB + e_i - e_k).
+          const auto& fc = nF_[idx(k, i)];
+          if (!fc.is_zero()) {
+            const int r = scaling_.min_coefficient_bits - FB - fc.log2_floor() + ek;
+            bound(r - 1, r);
+          }
+          // Row i: F~_ik = F_ik 2^(e_k - e_i) <= 2^(coefficient_bits - FB).
+          const auto& fr = nF_[idx(i, k)];
+          if (!fr.is_zero()) {
+            const int m = ek + detail::log2_ceil(fr) - (Bounds::coefficient_bits - FB);
+            bound(m, m + 1);
+          }
+        }
+        int next = ei;
+        if (must != kNone && must > ei) {
+          next = must;  // a bound is broken: coarsen
+        } else if (refine != kNone && refine < ei) {
+          next = refine;  // every bound holds with its margin at a finer unit
+        }
+        e[si] = clamp_exponent(next);
+      }
+    }
+    // Covariance exponent for the new state units.
+    const int pb = Bounds::covariance_bits(N);
+    int c_max = -kNone;
+    for (int i = 0; i < N; ++i) {
+      const std::int32_t p = P(i, i).raw();
+      if (p > 0) {
+        const int de = e[static_cast<std::size_t>(i)] - e_[static_cast<std::size_t>(i)];
+        const int allow = c_ + pb - detail::bit_length(static_cast<std::uint32_t>(p)) + 2 * de;
+        if (allow < c_max) c_max = allow;
+      }
+    }
+    int from_noise = noise_limit_;  // the model's noise in the current units (cached)
+    if (nR != nullptr || e != e_) {
+      const auto saved_e = e_;
+      const auto saved_f = f_;
+      e_ = e;
+      derive_units();  // f for the noise bound
+      from_noise = noise_covariance_limit(nR ? *nR : nR_);
+      e_ = saved_e;
+      f_ = saved_f;
+    }
+    if (from_noise < c_max) c_max = from_noise;
+    // c: the nominal exponent of UnitBounds (sigma~ near 2^sigma_bits puts P~ there), lower
+    // only while a diagonal (a state whose unit is fixed, or Q~, R~) would leave the range.
+    const int nominal = Bounds::covariance_exponent(N, FB);
+    int c = c_max < nominal ? c_max : nominal;
+    if (c > c_ && c < c_ + 2 && c != nominal) c = c_;  // raise with a factor 4 to spare
+    c = clamp_exponent(c);
+    if (e != e_ || c != c_) apply_units(e, c);
+  }
+
+  /// Whether state i's unit sets row j's unit (H~_ji is the row's largest coefficient): then
+  /// coarsening the state coarsens the row with it, and K~_ij = K_ij 2^(f_j - e_i) does not
+  /// move (K~_ij H~_ji <= 1 bounds it instead).
+  bool sets_row_unit(int i, int j) const noexcept {
+    const auto& h = nH_[static_cast<std::size_t>(j * N + i)];
+    return !h.is_zero() && exponent_of(i) + detail::log2_ceil(h) == f_[static_cast<std::size_t>(j)];
+  }
+
+  /// Coarsens for a retry: every state (all), or those whose unit does not set some row's
+  /// unit (which shrinks their gains). False when nothing could be coarsened.
+  bool coarsen_for_retry(bool all) noexcept {
+    auto e = e_;
+    bool any = false;
+    for (int i = 0; i < N; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (e_fixed_[si] || e_[si] >= scaling_.max_exponent) continue;
+      bool free_of_a_row = false;
+      for (int j = 0; j < M; ++j) free_of_a_row = free_of_a_row || !sets_row_unit(i, j);
+      if (all || free_of_a_row) {
+        ++e[si];
+        any = true;
+      }
+    }
+    if (!any) return false;
+    apply_units(e, c_);
+    return true;
+  }
+
+  /// Re-expresses x, P and the accumulated noise in the units (e, c), and the model with them:
+  /// x~_i by 2^(e_i - e'_i), P~_ij and the accumulator by 2^((c' - c) - (e'_i - e_i) - (e'_j - e_j)).
+  void apply_units(const std::array<int, N>& e, int c) noexcept {
+    State x = filter_.x();
+    Covariance P = filter_.P();
+    for (int i = 0; i < N; ++i) {
+      const int di = e[static_cast<std::size_t>(i)] - e_[static_cast<std::size_t>(i)];
+      x(i) = T::from_raw(detail::shift_raw(x(i).raw(), -di).raw);
+      for (int j = 0; j < N; ++j) {
+        const int dj = e[static_cast<std::size_t>(j)] - e_[static_cast<std::size_t>(j)];
+        const int shift = (c - c_) - di - dj;
+        P(i, j) = T::from_raw(detail::shift_raw(P(i, j).raw(), shift).raw);
+        bool sat = false;
+        acc_[idx(i, j)] = detail::shift_wide(acc_[idx(i, j)], shift, sat);
+      }
+    }
+    const auto f_before = f_;
+    const auto e_before = e_;
+    e_ = e;
+    c_ = c;
+    derive_units();
+    convert_model();
+    filter_.set_x(x);
+    filter_.set_P(P);
+    // The last gain in the new units: K~_ij = K_ij 2^(f_j - e_i).
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < M; ++j) {
+        const int shift = (f_[static_cast<std::size_t>(j)] - f_before[static_cast<std::size_t>(j)]) -
+                          (e_[static_cast<std::size_t>(i)] - e_before[static_cast<std::size_t>(i)]);
+        gain_(i, j) = T::from_raw(detail::shift_raw(gain_(i, j).raw(), shift).raw);
+      }
+    }
+  }
+
+  /// Adds this step's process noise to the accumulator and takes out what is released
+  /// (ScalingOptions::release_noise_bits): diagonal i when it has reached the threshold or is
+  /// never small, off-diagonal (i, j) when both i and j are released. Truncation toward minus
+  /// infinity; the remainder (below one ulp) stays, so the released sum is exact to one ulp.
+  Covariance release_noise() noexcept {
+    const std::int64_t threshold = std::int64_t{1} << (32 + scaling_.release_noise_bits);
+    std::array<bool, N> released{};
+    for (int i = 0; i < N; ++i) {
+      std::int64_t& a = acc_[idx(i, i)];
+      a += Qw_[idx(i, i)];
+      released[static_cast<std::size_t>(i)] = a >= threshold;
+    }
+    Covariance Q;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        std::int64_t& a = acc_[idx(i, j)];
+        if (i != j) a += Qw_[idx(i, j)];
+        const bool out = released[static_cast<std::size_t>(i)] && released[static_cast<std::size_t>(j)];
+        std::int32_t word = 0;
+        if (out) {
+          std::int64_t w = a >> 32;  // floor
+          if (w > detail::raw_max) w = detail::raw_max;
+          if (w < detail::raw_min) w = detail::raw_min;
+          word = static_cast<std::int32_t>(w);
+          a -= static_cast<std::int64_t>(word) * (std::int64_t{1} << 32);
+        }
+        Q(i, j) = T::from_raw(word);
+      }
+    }
+    return Q;
+  }
+
+  /// Sets the resolution warnings after a successful step.
+  void note_resolution() noexcept {
+    const std::int32_t low = std::int32_t{1} << scaling_.warn_variance_bits;
+    for (int i = 0; i < N; ++i) {
+      const std::int32_t p = filter_.P()(i, i).raw();
+      if (p < low) warnings_ |= variance_low;
+      for (int k = 0; k < N; ++k) {
+        if (k == i || nF_[idx(i, k)].is_zero()) continue;
+        const std::uint32_t f = detail::magnitude32(F_(i, k).raw());
+        if (f < (std::uint32_t{1} << scaling_.min_coefficient_bits) - 1) warnings_ |= coefficient_low;
+      }
+    }
+  }
+
+  detail::ScaledKalmanCore<T, N, M, Nu> filter_;
+  ScalingOptions scaling_;
+  Status status_ = Status::ok;
+  std::uint8_t warnings_ = scaling_ok;
+
+  // The model as normalised constants (fixed point), row-major.
+  std::array<detail::Normalised, N * N> nF_{}, nQ_{};
+  std::array<detail::Normalised, N * kNuSlots> nB_{};
+  std::array<detail::Normalised, M * N> nH_{};
+  std::array<detail::Normalised, M * M> nR_{};
+  detail::Normalised n_gate_{};
+
+  // The model in the current units.
+  Transition F_ = Transition::Zero();
+  InputMatrix B_ = InputMatrix::Zero();
+  Covariance Q_ = Covariance::Zero();  // float/double only (fixed point releases from acc_)
+  MeasurementMatrix H_ = MeasurementMatrix::Zero();
+  MeasurementNoise R_ = MeasurementNoise::Zero();
+  std::array<std::int64_t, N * N> Qw_{};   // Q~ 2^(FB + 32): 32 bits below the ulp
+  std::array<std::int64_t, N * N> acc_{};  // accumulated, not yet released noise (same words)
+
+  std::array<int, N> e_{};
+  std::array<bool, N> e_fixed_{};
+  std::array<int, M> f_{};
+  std::array<int, kNuSlots> g_{};
+  int c_ = 0;
+  int noise_limit_ = 0;  // noise_covariance_limit(nR_) in the current units
+  Gain gain_ = Gain::Zero();  // the last batch gain K~ (stored units), for the gain rule
+  bool have_gain_ = false;
+};
+
+} // namespace microkf
