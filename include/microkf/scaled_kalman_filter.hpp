@@ -22,8 +22,8 @@
 // On float and double (and Counted) every exponent is 0 and no rule runs: the step is the
 // wrapped KalmanFilter's step on the same matrices, bit for bit.
 //
-// How the units move (fixed point; ScalingOptions::schedule): before every predict and update
-// (scaling/detail/unit_rules.hpp)
+// How the units move (fixed point; ScalingOptions::schedule): before every update, and at
+// set-up (scaling/detail/unit_rules.hpp); a predict that saturates is retried coarser
 //   - each state takes the finest unit in which its extent |x~| + 4 sigma~ is at most a quarter
 //     of the range, refining only with a factor 2 to spare (so it does not oscillate);
 //   - a state that a measurement row does not observe keeps that row's last gain |K~| below
@@ -341,8 +341,14 @@ private:
       (void)u_phys;
       return filter_.predict(F_, Q_);
     } else {
-      const Snapshot before = snapshot();
-      if (scaling_.schedule) schedule_units();
+      // A failed step restores what the step moved: the accumulated noise always, the units,
+      // x and P only when the schedule or a retry moved them (snapshots are taken lazily).
+      Snapshot& before = saved_;
+      bool moved = false;
+      const auto acc_step = acc_;
+      // No schedule here: the units move once per step, before the update (where variances
+      // shrink and the gain and the innovation need their room); the predict's growth has the
+      // covariance range's headroom, and a predict that still saturates is retried coarser.
       Status s = Status::saturated;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         const auto acc_before = acc_;
@@ -364,13 +370,19 @@ private:
         if (s == Status::ok) break;
         acc_ = acc_before;
         if (s != Status::saturated || attempt == scaling_.max_retries || !scaling_.schedule) break;
+        if (!moved) {
+          before = snapshot();
+          moved = true;
+        }
         if (!coarsen_for_retry(/*all=*/true)) break;
         warnings_ |= retried;
       }
       if (s == Status::ok) {
         note_resolution();
-      } else {
+      } else if (moved) {
         restore(before);
+      } else {
+        acc_ = acc_step;
       }
       return s;
     }
@@ -418,14 +430,21 @@ private:
           if (!std::isfinite((*z_phys)(k))) return invalid_update();
         }
       }
-      const Snapshot before = snapshot();
-      if (scaling_.schedule) schedule_units(nR);
+      Snapshot& before = saved_;
+      bool moved = false;
+      const auto* call_noise = nR == &nR_ ? nullptr : nR;
+      if (scaling_.schedule && (call_noise != nullptr || !units_settled())) {
+        before = snapshot();
+        moved = true;
+        schedule_units(call_noise);
+      }
       UpdateResult<T, M> r;
       Gain K;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         bool saturated = false;
         const Measurement z = convert_measurement(z_raw, z_exponent, z_phys, saturated);
-        const MeasurementNoise R = convert_noise(*nR, saturated);
+        // The model's R is kept converted (convert_model); this call's R is converted here.
+        const MeasurementNoise R = call_noise == nullptr ? R_ : convert_noise(*nR, saturated);
         if (saturated) {
           r = UpdateResult<T, M>{};
           r.status = Status::saturated;
@@ -433,10 +452,12 @@ private:
           r.S.setZero();
         } else {
           r = filter_.update(H_, R, z, K);
-          for (int k = 0; k < M; ++k) {
-            const bool nonzero = !(*nR)[static_cast<std::size_t>(k * M + k)].is_zero();
-            if (nonzero && R(k, k).raw() < (std::int32_t{1} << scaling_.warn_variance_bits)) {
-              warnings_ |= noise_low;
+          if (call_noise != nullptr || noise_low_) {
+            for (int k = 0; k < M; ++k) {
+              const bool nonzero = !(*nR)[static_cast<std::size_t>(k * M + k)].is_zero();
+              if (nonzero && R(k, k).raw() < (std::int32_t{1} << scaling_.warn_variance_bits)) {
+                warnings_ |= noise_low;
+              }
             }
           }
         }
@@ -445,6 +466,10 @@ private:
         }
         // First retry: the gain of unobserved states (coarsening those shrinks K~ and leaves
         // H~); later ones: every state (values, innovation).
+        if (!moved) {
+          before = snapshot();
+          moved = true;
+        }
         if (!coarsen_for_retry(/*all=*/saturated || attempt > 0)) break;
         warnings_ |= retried;
       }
@@ -455,7 +480,7 @@ private:
           have_gain_ = true;
         }
         note_resolution();
-      } else {
+      } else if (moved) {
         restore(before);
       }
       return r;
@@ -589,7 +614,13 @@ private:
     }
     bool saturated = false;
     R_ = convert_noise(nR_, saturated);
+    noise_low_ = false;  // the model's R~ below the warning level (checked at each update)
+    for (int k = 0; k < M; ++k) {
+      const bool nonzero = !nR_[static_cast<std::size_t>(k * M + k)].is_zero();
+      noise_low_ = noise_low_ || (nonzero && R_(k, k).raw() < (std::int32_t{1} << scaling_.warn_variance_bits));
+    }
     noise_limit_ = noise_covariance_limit(nR_);
+    cache_unit_bounds();
     filter_.set_stored_gate(n_gate_.is_zero() ? T(0) : T::from_raw(n_gate_.template to_raw<FB>(c_).raw));
   }
 
@@ -799,6 +830,85 @@ private:
     if (e != e_ || c != c_) apply_units(e, c);
   }
 
+  /// The schedule's per-state rules on the current words, with the transition-coefficient
+  /// bounds cached at the last change of units: true when no unit would move (the common
+  /// case, a few compares per state), so the full schedule runs only when a band is left.
+  bool units_settled() const noexcept {
+    constexpr int FB = T::frac_bits;
+    using Bounds = detail::UnitBounds;
+    const int pb = Bounds::covariance_bits(N);
+    const int nominal = Bounds::covariance_exponent(N, FB);
+    if (c_ < (noise_limit_ < nominal ? noise_limit_ : nominal)) return false;  // c may rise
+    // The rules of schedule_units() as thresholds on bit lengths (unit_rules.hpp): with
+    // L_x = bit_length |x~_i|, L_p = bit_length P~_ii,
+    //   coarsen when L_x >= value_bits or L_p >= 2 sigma_bits + 3 - F + c (sigma above
+    //   2^(sigma_bits + 1); the extent's sigma term is looser) or a coefficient forces it;
+    //   refine when L_x <= value_bits - 3, L_p <= 2 sigma_bits - 2 - F + c (or P~_ii = 0), the
+    //   coefficients allow it and every free row's gain has L_k <= gain_bits - 2.
+    const int lp_high = 2 * Bounds::sigma_bits + 3 - FB + c_;
+    const int lp_low = 2 * Bounds::sigma_bits - 2 - FB + c_;
+    const State& x = filter_.x();
+    const Covariance& P = filter_.P();
+    for (int i = 0; i < N; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      const std::int32_t p = P(i, i).raw();
+      const int lp = p > 0 ? detail::bit_length(static_cast<std::uint32_t>(p)) : 0;
+      if (lp > pb) return false;
+      if (e_fixed_[si]) continue;
+      const int ei = e_[si];
+      const int lx = detail::bit_length(detail::magnitude32(x(i).raw()));
+      if (lx >= Bounds::value_bits || lp >= lp_high || coefficient_must_[si] > ei) return false;
+      if (lx > Bounds::value_bits - 3 || lp > lp_low || coefficient_refine_[si] >= ei) continue;
+      if (lx == 0 && lp == 0 && coefficient_refine_[si] == kNone) continue;  // nothing bounds it
+      bool gain_blocks = false;
+      if (have_gain_) {
+        for (int j = 0; j < M; ++j) {
+          if (!row_free_[si * M + static_cast<std::size_t>(j)]) continue;
+          const int lk = detail::bit_length(detail::magnitude32(gain_(i, j).raw()));
+          gain_blocks = gain_blocks || lk > Bounds::gain_bits - 2;
+        }
+      }
+      if (!gain_blocks) return false;  // a finer unit is allowed
+    }
+    return true;
+  }
+
+  /// The coefficient rules' bounds on each state's exponent and which rows leave a state free
+  /// (its unit does not set theirs), for the current units (units_settled()).
+  void cache_unit_bounds() noexcept {
+    constexpr int FB = T::frac_bits;
+    using Bounds = detail::UnitBounds;
+    for (int i = 0; i < N; ++i) {
+      int must = kNone, refine = kNone;
+      for (int k = 0; k < N; ++k) {
+        if (k == i) continue;
+        const int ek = exponent_of(k);
+        const auto& fc = nF_[idx(k, i)];
+        if (!fc.is_zero()) {
+          const int r = scaling_.min_coefficient_bits - FB - fc.log2_floor() + ek;
+          if (r - 1 > must) must = r - 1;
+          if (r > refine) refine = r;
+        }
+        const auto& fr = nF_[idx(i, k)];
+        if (!fr.is_zero()) {
+          const int m = ek + detail::log2_ceil(fr) - (Bounds::coefficient_bits - FB);
+          if (m > must) must = m;
+          if (m + 1 > refine) refine = m + 1;
+        }
+      }
+      coefficient_must_[static_cast<std::size_t>(i)] = must;
+      coefficient_refine_[static_cast<std::size_t>(i)] = refine;
+      for (int j = 0; j < M; ++j) {
+        row_free_[static_cast<std::size_t>(i * M + j)] = !sets_row_unit(i, j);
+      }
+      for (int k = 0; k < N; ++k) {  // F~_ik stored with fewer than min_coefficient_bits ulp
+        if (k == i || nF_[idx(i, k)].is_zero()) continue;
+        const std::uint32_t f = detail::magnitude32(F_(i, k).raw());
+        if (f < (std::uint32_t{1} << scaling_.min_coefficient_bits) - 1) warnings_ |= coefficient_low;
+      }
+    }
+  }
+
   /// Whether state i's unit sets row j's unit (H~_ji is the row's largest coefficient): then
   /// coarsening the state coarsens the row with it, and K~_ij = K_ij 2^(f_j - e_i) does not
   /// move (K~_ij H~_ji <= 1 bounds it instead).
@@ -876,6 +986,7 @@ private:
     Covariance Q;
     for (int i = 0; i < N; ++i) {
       for (int j = 0; j < N; ++j) {
+        if (Qw_[idx(i, j)] == 0 && acc_[idx(i, j)] == 0) continue;  // Q(i, j) stays 0
         std::int64_t& a = acc_[idx(i, j)];
         if (i != j) a += Qw_[idx(i, j)];
         const bool out = released[static_cast<std::size_t>(i)] && released[static_cast<std::size_t>(j)];
@@ -894,16 +1005,11 @@ private:
   }
 
   /// Sets the resolution warnings after a successful step.
+  /// (coefficient_low is decided when the units change: cache_unit_bounds().)
   void note_resolution() noexcept {
     const std::int32_t low = std::int32_t{1} << scaling_.warn_variance_bits;
     for (int i = 0; i < N; ++i) {
-      const std::int32_t p = filter_.P()(i, i).raw();
-      if (p < low) warnings_ |= variance_low;
-      for (int k = 0; k < N; ++k) {
-        if (k == i || nF_[idx(i, k)].is_zero()) continue;
-        const std::uint32_t f = detail::magnitude32(F_(i, k).raw());
-        if (f < (std::uint32_t{1} << scaling_.min_coefficient_bits) - 1) warnings_ |= coefficient_low;
-      }
+      if (filter_.P()(i, i).raw() < low) warnings_ |= variance_low;
     }
   }
 
@@ -934,6 +1040,10 @@ private:
   std::array<int, kNuSlots> g_{};
   int c_ = 0;
   int noise_limit_ = 0;  // noise_covariance_limit(nR_) in the current units
+  bool noise_low_ = false;
+  Snapshot saved_{};  // what a step restores if it fails (filled only when a step moves units)
+  std::array<int, N> coefficient_must_{}, coefficient_refine_{};  // cache_unit_bounds()
+  std::array<bool, N * M> row_free_{};
   Gain gain_ = Gain::Zero();  // the last batch gain K~ (stored units), for the gain rule
   bool have_gain_ = false;
 };

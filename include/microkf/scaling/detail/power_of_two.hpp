@@ -17,9 +17,13 @@
 namespace microkf {
 namespace detail {
 
-/// Number of significant bits of v (0 for 0): v < 2^bit_length(v). Portable (the Cortex-M0+
-/// has no CLZ instruction; this is a short binary search on 64-bit words).
+/// Number of significant bits of v (0 for 0): v < 2^bit_length(v). GCC and Clang count
+/// leading zeros (one instruction on hosts; a short library routine on the Cortex-M0+, which
+/// has no CLZ); elsewhere a binary search on the 64-bit word.
 constexpr int bit_length(std::uint64_t v) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  return v == 0 ? 0 : 64 - __builtin_clzll(v);
+#else
   int n = 0;
   if (v >= (std::uint64_t{1} << 32)) { v >>= 32; n += 32; }
   if (v >= (std::uint64_t{1} << 16)) { v >>= 16; n += 16; }
@@ -28,6 +32,7 @@ constexpr int bit_length(std::uint64_t v) noexcept {
   if (v >= (std::uint64_t{1} << 2)) { v >>= 2; n += 2; }
   if (v >= (std::uint64_t{1} << 1)) { v >>= 1; n += 1; }
   return n + static_cast<int>(v);
+#endif
 }
 
 /// |v| as a 64-bit magnitude (exact for INT64_MIN + 1 and above; the callers stay far inside).
