@@ -11,3 +11,8 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench_ukf.cpp")
   target_link_libraries(bench_ukf PRIVATE microkf::microkf)
   microkf_target_warnings(bench_ukf)
 endif()
+
+# The scaled KF's step against the unscaled one (the cost of the library's units).
+add_executable(bench_scaled bench_scaled.cpp)
+target_link_libraries(bench_scaled PRIVATE microkf::microkf)
+microkf_target_warnings(bench_scaled)

@@ -272,6 +272,27 @@ public:
   /// of an UpdateResult are stored values (S with the covariance exponent too, like P).
   int measurement_exponent(int k) const noexcept { return f_[static_cast<std::size_t>(k)]; }
   int input_exponent(int l) const noexcept { return g_[static_cast<std::size_t>(l)]; }
+  /// The model in the current units: F~, B~, H~ and the model's R~ as stored words, and Q~
+  /// rounded to the format (the filter itself adds Q~ through the exact accumulator).
+  const typename Filter::Transition& F_stored() const noexcept { return F_; }
+  const typename Filter::InputMatrix& B_stored() const noexcept { return B_; }
+  const typename Filter::MeasurementMatrix& H_stored() const noexcept { return H_; }
+  const MeasurementNoise& R_stored() const noexcept { return R_; }
+  Covariance Q_stored() const noexcept {
+    if constexpr (scales) {
+      Covariance Q;
+      for (int i = 0; i < N; ++i) {
+        for (int j = 0; j < N; ++j) {
+          bool sat = false;
+          const std::int64_t w = detail::shift_wide(Qw_[idx(i, j)], -32, sat);
+          Q(i, j) = T::from_raw(detail::saturate_int64(w).raw);
+        }
+      }
+      return Q;
+    } else {
+      return Q_;
+    }
+  }
   /// The wrapped filter (its x, P, and the options it runs with).
   const Filter& filter() const noexcept { return filter_; }
 
@@ -345,7 +366,6 @@ private:
       // x and P only when the schedule or a retry moved them (snapshots are taken lazily).
       Snapshot& before = saved_;
       bool moved = false;
-      const auto acc_step = acc_;
       // No schedule here: the units move once per step, before the update (where variances
       // shrink and the gain and the innovation need their room); the predict's growth has the
       // covariance range's headroom, and a predict that still saturates is retried coarser.
@@ -380,9 +400,7 @@ private:
       if (s == Status::ok) {
         note_resolution();
       } else if (moved) {
-        restore(before);
-      } else {
-        acc_ = acc_step;
+        restore(before);  // (the accumulator was put back after each failed attempt)
       }
       return s;
     }
@@ -444,7 +462,9 @@ private:
         bool saturated = false;
         const Measurement z = convert_measurement(z_raw, z_exponent, z_phys, saturated);
         // The model's R is kept converted (convert_model); this call's R is converted here.
-        const MeasurementNoise R = call_noise == nullptr ? R_ : convert_noise(*nR, saturated);
+        MeasurementNoise call_R_words;
+        if (call_noise != nullptr) call_R_words = convert_noise(*nR, saturated);
+        const MeasurementNoise& R = call_noise == nullptr ? R_ : call_R_words;
         if (saturated) {
           r = UpdateResult<T, M>{};
           r.status = Status::saturated;
