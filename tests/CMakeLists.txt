@@ -86,6 +86,7 @@ target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/
 microkf_add_test(test_kalman_filter_scalars test_kalman_filter_scalars.cpp)
 # The scaled KF: physical models on fixed point, units chosen and moved by the filter.
 microkf_add_test(test_scaled_kalman_filter test_scaled_kalman_filter.cpp)
+microkf_add_test(test_representability test_representability.cpp)
 microkf_add_test(test_extended_kalman_filter_scalars test_extended_kalman_filter_scalars.cpp)
 
 # The tilt case study (examples/tilt): model, host pipeline, runners on the shipped recording.

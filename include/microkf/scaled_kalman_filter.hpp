@@ -214,34 +214,34 @@ public:
 
   /// x = F x, P = F P F^T + Q.
   Status predict() noexcept {
-    return predict_core(nullptr, 0, nullptr);
+    return predict_core<false>(nullptr, 0, nullptr);
   }
 
   /// x = F x + B u, P = F P F^T + Q, u in physical units.
-  Status predict(const PhysicalInput& u) noexcept { return predict_core(nullptr, 0, &u); }
+  Status predict(const PhysicalInput& u) noexcept { return predict_core<true>(nullptr, 0, &u); }
 
   /// As predict(u) with u given as words: physical u_l = u(l) 2^exponent (for Fixed, the word's
   /// value; a change of unit is a shift, no floating point).
   Status predict_raw(const Input& u, int exponent = 0) noexcept {
-    return predict_core(&u, exponent, nullptr);
+    return predict_core<false>(&u, exponent, nullptr);
   }
 
   /// Update with the model's H and R; z in physical units.
   UpdateResult<T, M> update(const PhysicalMeasurement& z) noexcept {
-    return update_core(nullptr, 0, &z, nullptr, 0, nullptr);
+    return update_core<true>(nullptr, 0, &z, nullptr, 0, nullptr);
   }
   /// Update with this call's R (physical units) instead of the model's.
   UpdateResult<T, M> update(const PhysicalMeasurement& z, const PhysicalMeasurementNoise& R) noexcept {
-    return update_core(nullptr, 0, &z, nullptr, 0, &R);
+    return update_core<true>(nullptr, 0, &z, nullptr, 0, &R);
   }
   /// Update with z as words: physical z_k = z(k) 2^exponent.
   UpdateResult<T, M> update_raw(const Measurement& z, int exponent = 0) noexcept {
-    return update_core(&z, exponent, nullptr, nullptr, 0, nullptr);
+    return update_core<false>(&z, exponent, nullptr, nullptr, 0, nullptr);
   }
   /// Update with z and this call's R as words: physical R_kl = R(k, l) 2^R_exponent.
   UpdateResult<T, M> update_raw(const Measurement& z, int z_exponent, const MeasurementNoise& R,
                                 int R_exponent) noexcept {
-    return update_core(&z, z_exponent, nullptr, &R, R_exponent, nullptr);
+    return update_core<false>(&z, z_exponent, nullptr, &R, R_exponent, nullptr);
   }
 
   // ---- read-back --------------------------------------------------------------------------
@@ -349,6 +349,9 @@ private:
 
   // ---- the step drivers -------------------------------------------------------------------
 
+  // Physical: the inputs are doubles (host convenience). The word paths (Physical = false) are
+  // their own instantiations, so a firmware that steps with words links no floating point.
+  template <bool Physical>
   Status predict_core(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys) noexcept {
     if (status_ != Status::ok) return status_;
     if constexpr (!scales) {
@@ -376,7 +379,7 @@ private:
         if constexpr (Nu > 0) {
           if (u_raw || u_phys) {
             bool saturated = false;
-            const Input u = convert_input(u_raw, u_exponent, u_phys, saturated);
+            const Input u = convert_input<Physical>(u_raw, u_exponent, u_phys, saturated);
             s = saturated ? Status::saturated : filter_.predict(F_, B_, u, Q);
           } else {
             s = filter_.predict(F_, Q);
@@ -406,6 +409,7 @@ private:
     }
   }
 
+  template <bool Physical>
   UpdateResult<T, M> update_core(const Measurement* z_raw, int z_exponent,
                                  const PhysicalMeasurement* z_phys, const MeasurementNoise* R_raw,
                                  int R_exponent, const PhysicalMeasurementNoise* R_phys) noexcept {
@@ -431,7 +435,7 @@ private:
         for (int k = 0; k < M; ++k) {
           for (int l = 0; l < M; ++l) {
             auto& n = call_R[static_cast<std::size_t>(k * M + l)];
-            if (R_phys) {
+            if constexpr (Physical) {
               bool valid = true;
               n = detail::Normalised::from_double((*R_phys)(k, l), &valid);
               if (!valid) return invalid_update();
@@ -443,7 +447,7 @@ private:
         }
         nR = &call_R;
       }
-      if (z_phys) {
+      if constexpr (Physical) {
         for (int k = 0; k < M; ++k) {
           if (!std::isfinite((*z_phys)(k))) return invalid_update();
         }
@@ -460,7 +464,7 @@ private:
       Gain K;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         bool saturated = false;
-        const Measurement z = convert_measurement(z_raw, z_exponent, z_phys, saturated);
+        const Measurement z = convert_measurement<Physical>(z_raw, z_exponent, z_phys, saturated);
         // The model's R is kept converted (convert_model); this call's R is converted here.
         MeasurementNoise call_R_words;
         if (call_noise != nullptr) call_R_words = convert_noise(*nR, saturated);
@@ -563,16 +567,20 @@ private:
     return n;
   }
 
+  template <bool Physical>
   Input convert_input(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
                       bool& saturated) const noexcept {
     Input u;
     for (int l = 0; l < Nu; ++l) {
       const int g = g_[static_cast<std::size_t>(l)];
       detail::RawResult w{0, false};
-      if (u_raw) {
-        w = detail::shift_raw((*u_raw)(l).raw(), u_exponent - g);
-      } else {
+      if constexpr (Physical) {
+        (void)u_raw;
+        (void)u_exponent;
         w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*u_phys)(l), -g));
+      } else {
+        (void)u_phys;
+        w = detail::shift_raw((*u_raw)(l).raw(), u_exponent - g);
       }
       saturated = saturated || w.saturated;
       u(l) = T::from_raw(w.raw);
@@ -580,16 +588,20 @@ private:
     return u;
   }
 
+  template <bool Physical>
   Measurement convert_measurement(const Measurement* z_raw, int z_exponent,
                                   const PhysicalMeasurement* z_phys, bool& saturated) const noexcept {
     Measurement z;
     for (int k = 0; k < M; ++k) {
       const int f = f_[static_cast<std::size_t>(k)];
       detail::RawResult w{0, false};
-      if (z_raw) {
-        w = detail::shift_raw((*z_raw)(k).raw(), z_exponent - f);
-      } else {
+      if constexpr (Physical) {
+        (void)z_raw;
+        (void)z_exponent;
         w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*z_phys)(k), -f));
+      } else {
+        (void)z_phys;
+        w = detail::shift_raw((*z_raw)(k).raw(), z_exponent - f);
       }
       saturated = saturated || w.saturated;
       z(k) = T::from_raw(w.raw);

@@ -383,7 +383,7 @@ private:
 
     if (options_.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood(log_det, nis, Mz);
 
-    if (detail::gate_rejects(nis, gate_, options_.gate_threshold > 0.0))
+    if (detail::gate_rejects(nis, gate_, detail::gate_enabled(options_.gate_threshold)))
       return fail(r, Status::rejected_by_gate);
 
     if (trace != nullptr) trace->gain = K;

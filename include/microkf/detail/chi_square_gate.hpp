@@ -6,6 +6,9 @@
 
 #include "microkf/scalar/overflow_flag.hpp"
 
+#include <cstdint>
+#include <cstring>
+
 namespace microkf {
 
 /// Chi-square quantiles (the gate thresholds) for 1..10 degrees of freedom; index 0 unused.
@@ -32,6 +35,16 @@ T gate_threshold_in(double threshold) noexcept {
   const T t(threshold);
   set_overflow_flag(raised);
   return t;
+}
+
+/// threshold > 0.0 decided on the double's bits (sign clear, not zero, not NaN): the same
+/// answer, without a soft-double compare in every update of a fixed-point firmware.
+inline bool gate_enabled(double threshold) noexcept {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &threshold, sizeof bits);
+  const bool negative = (bits >> 63) != 0;
+  const bool nan = (bits & 0x7FF0000000000000u) == 0x7FF0000000000000u && (bits & 0x000FFFFFFFFFFFFFu) != 0;
+  return !negative && !nan && (bits & 0x7FFFFFFFFFFFFFFFu) != 0;
 }
 
 /// True when the gate (enabled iff threshold > 0) rejects an innovation with this NIS.

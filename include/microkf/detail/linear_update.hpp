@@ -83,7 +83,7 @@ UpdateResult<T, Mz> batch_update(const Eigen::Matrix<T, N, 1>& x, const Eigen::M
   }
   r.nis = without_overflow_flag<T>([&] { return f.quadratic_form(y); });
   if (options.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood<T, Mz>(f.d, r.nis);
-  if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
+  if (gate_rejects(r.nis, gate, gate_enabled(options.gate_threshold))) {
     r.status = Status::rejected_by_gate;
     return r;
   }
@@ -196,7 +196,7 @@ UpdateResult<T, Mz> sequential_update(const Eigen::Matrix<T, N, 1>& x,
   mirror_lower(r.S);
   r.nis = nis;
   if (options.compute_log_likelihood) r.log_likelihood = gaussian_log_likelihood<T, Mz>(pivots, nis);
-  if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
+  if (gate_rejects(r.nis, gate, gate_enabled(options.gate_threshold))) {
     r.status = Status::rejected_by_gate;
     return r;
   }

@@ -169,7 +169,7 @@ UpdateResult<T, Mz> square_root_update(const Eigen::Matrix<T, N, 1>& x,
       r.log_likelihood = gaussian_log_likelihood<T, Mz>(variances, nis);
     }
   }
-  if (gate_rejects(r.nis, gate, options.gate_threshold > 0.0)) {
+  if (gate_rejects(r.nis, gate, gate_enabled(options.gate_threshold))) {
     // A saturated step's NIS is meaningless: report the saturation instead.
     r.status = scope.saturated() ? Status::saturated : Status::rejected_by_gate;
     return r;

@@ -35,7 +35,7 @@ struct ScalingOptions {
   bool schedule = true;
   /// A unit is refined only while every non-zero off-diagonal transition coefficient keeps at
   /// least 2^min_coefficient_bits ulp (relative rounding of the model below 2^-(bits+1)).
-  int min_coefficient_bits = 10;
+  int min_coefficient_bits = 12;
   /// Below 2^warn_variance_bits ulp (relative resolution 2^-8 = 0.4 %) a stored variance
   /// raises ScalingWarning::variance_low, and a measurement variance noise_low.
   int warn_variance_bits = 8;
