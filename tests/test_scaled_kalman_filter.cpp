@@ -293,3 +293,67 @@ TEST_CASE("Scaled KF: a variance or noise the format cannot resolve raises a war
   sharp.update(z);
   CHECK((sharp.scaling_warnings() & microkf::noise_low) != 0);
 }
+
+TEST_CASE("Scaled KF: the gate, this call's R and hand-fixed units behave as on the plain filter") {
+  // kf_cv1d's model: the gate threshold is converted to the covariance unit (NIS~ = NIS 2^-c),
+  // so the scaled q16_16 filter rejects the same innovations as double.
+  const auto c = microkf_test::load_oracle("kf_cv1d.json");
+  const auto model = microkf_test::linear_model_of<2, 1, 0>(c);
+  const Eigen::Vector2d x0 = c.x0;
+  const Eigen::Matrix2d P0 = c.P0;
+  microkf::FilterOptions gated;
+  gated.gate_threshold = microkf::chi_square_99[1];
+  Scaled<microkf::KalmanFilter<q16_16, 2, 1, 0>> fixed(model, x0, P0, gated);
+  Scaled<microkf::KalmanFilter<double, 2, 1, 0>> reference(model, x0, P0, gated);
+  int rejected = 0;
+  for (const auto& s : c.steps) {
+    REQUIRE(fixed.predict() == Status::ok);
+    REQUIRE(reference.predict() == Status::ok);
+    Eigen::Matrix<double, 1, 1> z = *s.z;
+    if (s.k % 10 == 5) z(0) += 40.0;  // 40 against sigma_S ~ 2.5: far outside the gate
+    const auto a = fixed.update(z);
+    const auto b = reference.update(z);
+    CHECK(a.status == b.status);
+    rejected += b.status == Status::rejected_by_gate;
+    CHECK(std::fabs(fixed.x()(0) - reference.x()(0)) <= 0.01 * std::sqrt(reference.P()(0, 0)));
+  }
+  CHECK(rejected >= 5);  // the five injected outliers (and whatever double rejects too)
+
+  // This call's R, as double and as words, against the plain double filter on the same R.
+  Scaled<microkf::KalmanFilter<q16_16, 2, 1, 0>> per_call(model, x0, P0);
+  Scaled<microkf::KalmanFilter<q16_16, 2, 1, 0>> words(model, x0, P0);
+  microkf::KalmanFilter<double, 2, 1, 0> plain(x0, P0);
+  for (const auto& s : c.steps) {
+    const double r = s.k % 2 ? 1.0 : 9.0;  // a sensor whose noise changes every step
+    Eigen::Matrix<double, 1, 1> z = *s.z, R;
+    R << r;
+    REQUIRE(per_call.predict() == Status::ok);
+    REQUIRE(words.predict() == Status::ok);
+    plain.predict(model.F, model.Q);
+    REQUIRE(per_call.update(z, R).ok());
+    Eigen::Matrix<q16_16, 1, 1> zw, Rw;
+    zw << q16_16(z(0) / 128.0);  // z = word 2^7, R = word 2^3: the words need not be in unit 1
+    Rw << q16_16(r / 8.0);
+    REQUIRE(words.update_raw(zw, 7, Rw, 3).ok());
+    plain.update(model.H, R, z);
+    CHECK(std::fabs(per_call.x()(0) - plain.x()(0)) <= 1e-3 * std::sqrt(plain.P()(0, 0)));
+    CHECK(std::fabs(words.x()(0) - plain.x()(0)) <= 1e-3 * std::sqrt(plain.P()(0, 0)));
+  }
+
+  // A unit fixed by hand stays where it was put; released, the schedule moves it again.
+  Scaled<microkf::KalmanFilter<q16_16, 2, 1, 0>> pinned(model, x0, P0);
+  REQUIRE(pinned.fix_state_exponent(1, 4) == Status::ok);
+  CHECK(std::fabs(pinned.x()(1) - 0.5) <= 1e-4);  // x0 re-expressed exactly in the new unit
+  for (const auto& s : c.steps) {
+    REQUIRE(pinned.predict() == Status::ok);
+    REQUIRE(pinned.update(Eigen::Matrix<double, 1, 1>(*s.z)).ok());
+    CHECK(pinned.state_exponent(1) == 4);
+  }
+  CHECK(std::fabs(pinned.x()(0) - c.steps.back().x_post(0)) <= 0.1 * std::sqrt(c.steps.back().P_post(0, 0)));
+  CHECK(pinned.fix_state_exponent(0, -20) == Status::saturated);  // x0 ~ 70 does not fit 2^-20
+  CHECK(pinned.state_exponent(0) != -20);
+  pinned.release_state_exponent(1);
+  REQUIRE(pinned.predict() == Status::ok);
+  REQUIRE(pinned.update(Eigen::Matrix<double, 1, 1>(*c.steps.back().z)).ok());
+  CHECK(pinned.state_exponent(1) < 4);  // refined towards its variance
+}

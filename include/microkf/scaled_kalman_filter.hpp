@@ -297,17 +297,30 @@ public:
   const Filter& filter() const noexcept { return filter_; }
 
   /// Fixes state i's unit at 2^exponent (the schedule leaves it there) and re-expresses the
-  /// filter in it; release_state_exponent(i) hands it back to the schedule. No effect on
-  /// float and double.
-  void fix_state_exponent(int i, int exponent) noexcept {
+  /// filter in it, lowering the covariance exponent if the state's variance needs it;
+  /// release_state_exponent(i) hands it back to the schedule. Status::saturated (and nothing
+  /// changed) when the state's value does not fit that unit. No effect on float and double.
+  Status fix_state_exponent(int i, int exponent) noexcept {
     if constexpr (scales) {
+      const auto si = static_cast<std::size_t>(i);
       auto e = e_;
-      e[static_cast<std::size_t>(i)] = clamp_exponent(exponent);
-      e_fixed_[static_cast<std::size_t>(i)] = true;
-      apply_units(e, c_);
+      e[si] = clamp_exponent(exponent);
+      const int de = e[si] - e_[si];
+      if (detail::shift_raw(filter_.x()(i).raw(), -de).saturated) return Status::saturated;
+      int c = c_;
+      const std::int32_t p = filter_.P()(i, i).raw();
+      if (p > 0) {  // P~_ii at (e', c') has bit_length(p) + (c' - c) - 2 de bits
+        const int allow = c_ + detail::UnitBounds::covariance_bits(N) -
+                          detail::bit_length(static_cast<std::uint32_t>(p)) + 2 * de;
+        if (allow < c) c = allow;
+      }
+      e_fixed_[si] = true;
+      apply_units(e, c);
+      return Status::ok;
     } else {
       (void)i;
       (void)exponent;
+      return Status::ok;
     }
   }
   void release_state_exponent(int i) noexcept { e_fixed_[static_cast<std::size_t>(i)] = false; }
