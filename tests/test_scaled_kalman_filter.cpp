@@ -19,6 +19,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <type_traits>
 
 using microkf::q16_16;
 using microkf::q1_31;
@@ -54,6 +55,21 @@ TEST_CASE("Scaled KF on q1_31 follows FilterPy from the physical matrices within
   require_clean(replay<q1_31, 2, 1, 0>("kf_cv1d.json"), 0.02);
   require_clean(replay<q1_31, 4, 2, 2>("kf_cv2d_ctrl.json"), 0.02);
   require_clean(replay<q1_31, 2, 1, 0>("edge_kf_missing_z.json"), 0.02);
+}
+
+TEMPLATE_TEST_CASE("Scaled KF follows FilterPy in every covariance form and with sequential rows", "",
+                   q16_16, q1_31) {
+  const double goal = std::is_same_v<TestType, q16_16> ? 0.1 : 0.02;
+  for (int form = 0; form < 3; ++form) {
+    microkf::FilterOptions o;
+    if (form == 1) o.covariance_form = microkf::CovarianceForm::short_form;
+    if (form == 2) o.sequential_update = true;  // kf_cv2d_ctrl's R is correlated: batch fallback
+    INFO("form " << form);
+    const auto cv1d = microkf_test::load_oracle("kf_cv1d.json");
+    require_clean(microkf_test::replay_scaled<TestType, 2, 1, 0>(cv1d, o), goal);
+    const auto cv2d = microkf_test::load_oracle("kf_cv2d_ctrl.json");
+    require_clean(microkf_test::replay_scaled<TestType, 4, 2, 2>(cv2d, o), goal);
+  }
 }
 
 TEMPLATE_TEST_CASE("Scaled KF: the +1000 outlier is followed, the 1e12 one is a clear saturated step",
