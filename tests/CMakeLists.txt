@@ -95,6 +95,10 @@ foreach(t test_tilt_model test_tilt_pipeline test_tilt_filters)
   target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
   target_compile_definitions(${t} PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
 endforeach()
+# The tilt KF on the library's scaling (examples/tilt/tilt_scaled_kf.hpp), whole recording.
+microkf_add_test(test_tilt_scaled_kf test_tilt_scaled_kf.cpp)
+target_include_directories(test_tilt_scaled_kf PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
+target_compile_definitions(test_tilt_scaled_kf PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
 # The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp) against the library EKF.
 microkf_add_test(test_tilt_fast_filter test_tilt_fast_filter.cpp)
 target_include_directories(test_tilt_fast_filter PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")

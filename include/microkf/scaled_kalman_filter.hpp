@@ -167,6 +167,7 @@ public:
     } else {
       n_gate_ = detail::Normalised::from_double(filter_.options().gate_threshold, &valid);
       if (!(filter_.options().gate_threshold > 0.0)) n_gate_ = detail::Normalised{};
+      unit_R_ = nR_;
       derive_units();
       convert_model();
     }
@@ -224,6 +225,70 @@ public:
   /// value; a change of unit is a shift, no floating point).
   Status predict_raw(const Input& u, int exponent = 0) noexcept {
     return predict_core<false>(&u, exponent, nullptr);
+  }
+
+  /// As predict(u) and predict_raw(u, exponent) with this call's process noise instead of the
+  /// model's (physical units; as words: Q(i, j) = word 2^Q_exponent). Sub-resolution noise is
+  /// accumulated exactly as the model's is. invalid_input for a NaN/Inf or a negative variance.
+  Status predict(const PhysicalInput& u, const PhysicalCovariance& Q) noexcept {
+    std::array<detail::Normalised, N * N> nQ{};
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        bool valid = true;
+        nQ[idx(i, j)] = detail::Normalised::from_double(Q(i, j), &valid);
+        if (!valid) return Status::invalid_input;
+      }
+      if (Q(i, i) < 0.0) return Status::invalid_input;
+    }
+    if constexpr (!scales) {
+      (void)nQ;
+      if constexpr (Nu > 0) return filter_.predict(F_, B_, u.template cast<T>(), Q.template cast<T>());
+      (void)u;
+      return filter_.predict(F_, Q.template cast<T>());
+    } else {
+      return predict_core<true>(nullptr, 0, &u, &nQ);
+    }
+  }
+  Status predict_raw(const Input& u, int u_exponent, const Covariance& Q, int Q_exponent) noexcept {
+    std::array<detail::Normalised, N * N> nQ{};
+    for (int i = 0; i < N; ++i) {
+      if (Q(i, i) < T(0)) return Status::invalid_input;
+    }
+    if constexpr (!scales) {
+      (void)nQ;
+      const T k = T(std::ldexp(1.0, Q_exponent));
+      const T ku = T(std::ldexp(1.0, u_exponent));
+      if constexpr (Nu > 0) return filter_.predict(F_, B_, (u * ku).eval(), (Q * k).eval());
+      (void)ku;
+      return filter_.predict(F_, (Q * k).eval());
+    } else {
+      for (int i = 0; i < N; ++i) {
+        for (int j = 0; j < N; ++j) nQ[idx(i, j)] = normalise_word(Q(i, j).raw(), Q_exponent - T::frac_bits);
+      }
+      return predict_core<false>(&u, u_exponent, nullptr, &nQ);
+    }
+  }
+
+  /// Replaces the state, or the covariance, given in physical units (set-up cost: double),
+  /// in the current units. saturated (nothing changed) when it does not fit them; the schedule
+  /// moves the units at the next update.
+  Status set_x(const PhysicalState& x) noexcept {
+    for (int i = 0; i < N; ++i) {
+      if (!std::isfinite(x(i))) return Status::invalid_input;
+    }
+    if constexpr (!scales) {
+      filter_.set_x(x.template cast<T>());
+      return Status::ok;
+    } else {
+      State s;
+      for (int i = 0; i < N; ++i) {
+        const auto w = detail::fixed_from_double<T::frac_bits>(std::ldexp(x(i), -exponent_of(i)));
+        if (w.saturated) return Status::saturated;
+        s(i) = T::from_raw(w.raw);
+      }
+      filter_.set_x(s);
+      return Status::ok;
+    }
   }
 
   /// Update with the model's H and R; z in physical units.
@@ -365,7 +430,8 @@ private:
   // Physical: the inputs are doubles (host convenience). The word paths (Physical = false) are
   // their own instantiations, so a firmware that steps with words links no floating point.
   template <bool Physical>
-  Status predict_core(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys) noexcept {
+  Status predict_core(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
+                      const std::array<detail::Normalised, N * N>* call_Q = nullptr) noexcept {
     if (status_ != Status::ok) return status_;
     if constexpr (!scales) {
       (void)u_raw;
@@ -388,7 +454,7 @@ private:
       Status s = Status::saturated;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         const auto acc_before = acc_;
-        const Covariance Q = release_noise();
+        const Covariance Q = call_Q == nullptr ? release_noise(Qw_) : release_noise(call_noise_words(*call_Q));
         if constexpr (Nu > 0) {
           if (u_raw || u_phys) {
             bool saturated = false;
@@ -468,10 +534,14 @@ private:
       Snapshot& before = saved_;
       bool moved = false;
       const auto* call_noise = nR == &nR_ ? nullptr : nR;
-      if (scaling_.schedule && (call_noise != nullptr || !units_settled())) {
+      // This call's R sets the measurement units (and bounds c) when its size differs from the
+      // R that set them (by an octave on some entry); otherwise the cheap band check decides.
+      const bool new_noise = call_noise != nullptr && !same_octaves(*call_noise, unit_R_);
+      if (scaling_.schedule && (new_noise || !units_settled())) {
         before = snapshot();
         moved = true;
-        schedule_units(call_noise);
+        if (new_noise) unit_R_ = *call_noise;
+        schedule_units(new_noise ? call_noise : nullptr);
       }
       UpdateResult<T, M> r;
       Gain K;
@@ -532,15 +602,18 @@ private:
     Covariance P;
     std::array<int, N> e;
     int c;
+    std::array<detail::Normalised, M * M> unit_R;
     std::array<std::int64_t, N * N> acc;
     Gain gain;
     bool have_gain;
   };
   Snapshot snapshot() const noexcept {
-    return Snapshot{filter_.x(), filter_.P(), e_, c_, acc_, gain_, have_gain_};
+    return Snapshot{filter_.x(), filter_.P(), e_, c_, unit_R_, acc_, gain_, have_gain_};
   }
   void restore(const Snapshot& s) noexcept {
-    if (s.e != e_ || s.c != c_) {
+    const bool same_R = same_octaves(s.unit_R, unit_R_);
+    unit_R_ = s.unit_R;
+    if (s.e != e_ || s.c != c_ || !same_R) {
       e_ = s.e;
       c_ = s.c;
       derive_units();
@@ -664,7 +737,7 @@ private:
       const bool nonzero = !nR_[static_cast<std::size_t>(k * M + k)].is_zero();
       noise_low_ = noise_low_ || (nonzero && R_(k, k).raw() < (std::int32_t{1} << scaling_.warn_variance_bits));
     }
-    noise_limit_ = noise_covariance_limit(nR_);
+    noise_limit_ = noise_covariance_limit(unit_R_);
     cache_unit_bounds();
     filter_.set_stored_gate(n_gate_.is_zero() ? T(0) : T::from_raw(n_gate_.template to_raw<FB>(c_).raw));
   }
@@ -683,7 +756,7 @@ private:
       }
       // R~_kk = R_kk 2^(c - 2 f_k) inside covariance_bits: a noisy row takes a coarser unit
       // (H~ below 1) rather than lowering c for every state.
-      const auto& r = nR_[static_cast<std::size_t>(k * M + k)];
+      const auto& r = unit_R_[static_cast<std::size_t>(k * M + k)];
       if (!r.is_zero()) {
         const int need = detail::ceil_half(r.log2_floor() + 1 + T::frac_bits + c_ -
                                            detail::UnitBounds::covariance_bits(N));
@@ -697,7 +770,7 @@ private:
     for (int pass = 0; pass + 1 < M; ++pass) {
       for (int k = 0; k < M; ++k) {
         for (int l = 0; l < M; ++l) {
-          if (k == l || nR_[static_cast<std::size_t>(k * M + l)].is_zero()) continue;
+          if (k == l || unit_R_[static_cast<std::size_t>(k * M + l)].is_zero()) continue;
           auto& fk = f_[static_cast<std::size_t>(k)];
           const int fl = f_[static_cast<std::size_t>(l)];
           if (fl > fk) fk = fl;
@@ -755,7 +828,7 @@ private:
         if (allow < c) c = allow;
       }
     }
-    const int from_noise = noise_covariance_limit(nR_);
+    const int from_noise = noise_covariance_limit(unit_R_);
     if (from_noise < c) c = from_noise;
     c_ = clamp_exponent(c);
     convert_model();
@@ -861,7 +934,7 @@ private:
       const auto saved_f = f_;
       e_ = e;
       derive_units();  // f for the noise bound
-      from_noise = noise_covariance_limit(nR ? *nR : nR_);
+      from_noise = noise_covariance_limit(nR ? *nR : unit_R_);
       e_ = saved_e;
       f_ = saved_f;
     }
@@ -954,6 +1027,17 @@ private:
     }
   }
 
+  /// Whether two R's have the same zero pattern and the same octave (floor log2) on every
+  /// entry: the unit rules then give the same measurement units and covariance bound.
+  static bool same_octaves(const std::array<detail::Normalised, M * M>& a,
+                           const std::array<detail::Normalised, M * M>& b) noexcept {
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (a[k].is_zero() != b[k].is_zero()) return false;
+      if (!a[k].is_zero() && a[k].log2_floor() != b[k].log2_floor()) return false;
+    }
+    return true;
+  }
+
   /// Whether state i's unit sets row j's unit (H~_ji is the row's largest coefficient): then
   /// coarsening the state coarsens the row with it, and K~_ij = K_ij 2^(f_j - e_i) does not
   /// move (K~_ij H~_ji <= 1 bounds it instead).
@@ -1016,24 +1100,36 @@ private:
     }
   }
 
+  /// This call's process noise in the current units, 32 bits below the ulp (release_noise()).
+  std::array<std::int64_t, N * N> call_noise_words(const std::array<detail::Normalised, N * N>& nQ) const noexcept {
+    std::array<std::int64_t, N * N> w{};
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) {
+        bool sat = false;
+        w[idx(i, j)] = nQ[idx(i, j)].template to_wide<T::frac_bits>(exponent_of(i) + exponent_of(j) - c_, sat);
+      }
+    }
+    return w;
+  }
+
   /// Adds this step's process noise to the accumulator and takes out what is released
   /// (ScalingOptions::release_noise_bits): diagonal i when it has reached the threshold or is
   /// never small, off-diagonal (i, j) when both i and j are released. Truncation toward minus
   /// infinity; the remainder (below one ulp) stays, so the released sum is exact to one ulp.
-  Covariance release_noise() noexcept {
+  Covariance release_noise(const std::array<std::int64_t, N * N>& Qw) noexcept {
     const std::int64_t threshold = std::int64_t{1} << (32 + scaling_.release_noise_bits);
     std::array<bool, N> released{};
     for (int i = 0; i < N; ++i) {
       std::int64_t& a = acc_[idx(i, i)];
-      a += Qw_[idx(i, i)];
+      a += Qw[idx(i, i)];
       released[static_cast<std::size_t>(i)] = a >= threshold;
     }
     Covariance Q;
     for (int i = 0; i < N; ++i) {
       for (int j = 0; j < N; ++j) {
-        if (Qw_[idx(i, j)] == 0 && acc_[idx(i, j)] == 0) continue;  // Q(i, j) stays 0
+        if (Qw[idx(i, j)] == 0 && acc_[idx(i, j)] == 0) continue;  // Q(i, j) stays 0
         std::int64_t& a = acc_[idx(i, j)];
-        if (i != j) a += Qw_[idx(i, j)];
+        if (i != j) a += Qw[idx(i, j)];
         const bool out = released[static_cast<std::size_t>(i)] && released[static_cast<std::size_t>(j)];
         std::int32_t word = 0;
         if (out) {
@@ -1068,6 +1164,8 @@ private:
   std::array<detail::Normalised, N * kNuSlots> nB_{};
   std::array<detail::Normalised, M * N> nH_{};
   std::array<detail::Normalised, M * M> nR_{};
+  std::array<detail::Normalised, M * M> unit_R_{};  // the R that sets f (the model's, or the
+                                                    // last update's own R)
   detail::Normalised n_gate_{};
 
   // The model in the current units.
@@ -1084,7 +1182,7 @@ private:
   std::array<int, M> f_{};
   std::array<int, kNuSlots> g_{};
   int c_ = 0;
-  int noise_limit_ = 0;  // noise_covariance_limit(nR_) in the current units
+  int noise_limit_ = 0;  // noise_covariance_limit(unit_R_) in the current units
   bool noise_low_ = false;
   Snapshot saved_{};  // what a step restores if it fails (filled only when a step moves units)
   std::array<int, N> coefficient_must_{}, coefficient_refine_{};  // cache_unit_bounds()
