@@ -1,6 +1,7 @@
-// The tilt KF on the library's scaling (examples/tilt/tilt_scaled_kf.hpp) on the whole shipped
-// recording (BROAD trial 02, CC BY 4.0): q16_16 and q1_31 against the same code on double, at
-// 285.7 Hz and 26 Hz, with and without an injected gyro bias.
+// The tilt KF on the library's scaling (examples/tilt/tilt_scaled_kf.hpp) on the whole of both
+// shipped recordings (BROAD trials 02 and 05, CC BY 4.0; examples/tilt/data/README.md): q16_16
+// and q1_31 against the same code on double, at 285.7 Hz and 26 Hz, with and without an
+// injected gyro bias.
 #include "tilt_csv.hpp"
 #include "tilt_decimation.hpp"
 #include "tilt_input.hpp"
@@ -19,14 +20,12 @@ namespace {
 
 constexpr double kDeg = 180.0 / tilt::kPi;
 
-const tilt::Recording& shipped() {
-  static tilt::Recording rec;
-  static bool loaded = false;
-  if (!loaded) {
-    std::string error;
-    loaded = tilt::read_recording(std::string(TILT_DATA_DIR) + "/02_undisturbed_slow_rotation_B.csv", rec, error);
-    REQUIRE(loaded);
-  }
+tilt::Recording load(const std::string& file) {
+  tilt::Recording rec;
+  std::string error;
+  const bool loaded = tilt::read_recording(std::string(TILT_DATA_DIR) + "/" + file, rec, error);
+  INFO(error);
+  REQUIRE(loaded);
   return rec;
 }
 
@@ -52,7 +51,12 @@ Trace run(const std::vector<tilt::StepInput<double>>& in, const tilt::TiltParams
 } // namespace
 
 TEST_CASE("Scaled tilt KF: q16_16 and q1_31 track double over the whole recording") {
-  const tilt::Recording& rec = shipped();
+  // Trial 02 (slow rotations about one axis) and trial 05 (rests between mostly 3D motions:
+  // the rotation axis comes near vertical, the in-plane accelerometer vanishes).
+  const std::string file = GENERATE(as<std::string>{}, "02_undisturbed_slow_rotation_B.csv",
+                                    "05_undisturbed_slow_rotation_with_breaks_B.csv");
+  INFO(file);
+  const tilt::Recording rec = load(file);
   const tilt::TiltParams p = tilt::params_from_rest_noise(tilt::measure_rest_noise(rec, 0.0, 4.0));
   for (double inject_deg_s : {0.0, 2.0}) {
     std::vector<tilt::StepInput<double>> in;
@@ -78,7 +82,8 @@ TEST_CASE("Scaled tilt KF: q16_16 and q1_31 track double over the whole recordin
         CHECK(t.theta_deg.size() == d.theta_deg.size());
         CHECK(rms <= 0.02);
         CHECK(ratio <= 2.0);
-        WARN(name << " factor " << factor << " inject " << inject_deg_s << ": RMS " << rms << " deg, variance ratio " << ratio);
+        WARN(file << " " << name << " factor " << factor << " inject " << inject_deg_s << ": RMS " << rms
+                  << " deg, variance ratio " << ratio);
       };
       CHECK(d.not_ok == 0);
       compare(q16, "q16_16");
