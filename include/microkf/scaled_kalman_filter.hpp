@@ -22,17 +22,19 @@
 // On float and double (and Counted) every exponent is 0 and no rule runs: the step is the
 // wrapped KalmanFilter's step on the same matrices, bit for bit.
 //
-// How the units move (fixed point; ScalingOptions::schedule): before every update, and at
-// set-up (scaling/detail/unit_rules.hpp); a predict that saturates is retried coarser
-//   - each state takes the finest unit in which its extent |x~| + 4 sigma~ is at most a quarter
-//     of the range, refining only with a factor 2 to spare (so it does not oscillate);
-//   - a state that a measurement row does not observe keeps that row's last gain |K~| below
-//     half the range (Q1.31: below 1/2);
-//   - off-diagonal transition coefficients keep 2^min_coefficient_bits ulp and stay below half
-//     the range;
-//   - f_k is the finest unit with |H~_kj| <= 1, g_l the coarsest with |B~_il| <= 1;
-//   - c is the largest covariance exponent with every diagonal of P~, Q~, R~ inside
-//     UnitBounds::covariance_bits (raised only with a factor 4 to spare).
+// How the units move (fixed point; ScalingOptions::schedule): once per step before the update,
+// and at set-up (scaling/detail/unit_rules.hpp); a predict that saturates is retried coarser.
+//   - each state's standard deviation is kept near 2^16 ulp of its unit (within a factor 2
+//     either way), and its extent |x~| + 4 sigma~ within a quarter of the range (a coarser
+//     unit when the value needs it); refining keeps a factor 2 to spare (no oscillation);
+//   - a state whose unit does not set a measurement row's unit keeps that row's last gain |K~|
+//     below the range (Q1.31: below 1), refining only while it stays below half of it;
+//   - off-diagonal transition coefficients keep min_coefficient_bits significant bits where
+//     the value rules allow (else ScalingWarning::coefficient_low) and stay at most 1;
+//   - f_k is the finest unit with |H~_kj| <= 1 and R~_kk inside the covariance range (rows
+//     correlated through R share one unit), g_l the coarsest with |B~_il| <= 1;
+//   - c is the nominal covariance exponent of UnitBounds, lower only while a diagonal of P~,
+//     Q~ or R~ would leave UnitBounds::covariance_bits (raised only with a factor 4 to spare).
 // Process noise is accumulated 32 bits below the ulp and released into P once it is a few ulp
 // (ScalingOptions::release_noise_bits): noise below the resolution never vanishes, and its sum
 // over the run is exact. An update that saturates is retried in coarser units.
@@ -894,7 +896,7 @@ private:
         for (int k = 0; k < N; ++k) {
           if (k == i) continue;
           const int ek = e[static_cast<std::size_t>(k)];
-          // Column i: F~_ki = F_ki 2^(e_i - e_k) keeps min_coefficient_bits ulp (one bit of
+          // Column i: F~_ki = F_ki 2^(e_i - e_k) keeps min_coefficient_bits significant bits (one bit of
           // hysteresis): raw >= 2^(log2_floor + FB + e_i - e_k).
           const auto& fc = nF_[idx(k, i)];
           if (!fc.is_zero()) {
@@ -1019,10 +1021,10 @@ private:
       for (int j = 0; j < M; ++j) {
         row_free_[static_cast<std::size_t>(i * M + j)] = !sets_row_unit(i, j);
       }
-      for (int k = 0; k < N; ++k) {  // F~_ik stored with fewer than min_coefficient_bits ulp
+      for (int k = 0; k < N; ++k) {  // F~_ik stored with fewer than min_coefficient_bits bits
         if (k == i || nF_[idx(i, k)].is_zero()) continue;
         const std::uint32_t f = detail::magnitude32(F_(i, k).raw());
-        if (f < (std::uint32_t{1} << scaling_.min_coefficient_bits) - 1) warnings_ |= coefficient_low;
+        if (f < (std::uint32_t{1} << (scaling_.min_coefficient_bits - 1))) warnings_ |= coefficient_low;
       }
     }
   }

@@ -15,8 +15,9 @@ enum ScalingWarning : std::uint8_t {
   /// resolution is coarse (the gain and the estimate follow rounding). Fix: a wider format, a
   /// square-root filter, or a smaller covariance exponent range between the states.
   variance_low = 1u << 0,
-  /// A non-zero transition coefficient F~_ij = F_ij 2^(e_j - e_i) is stored with fewer than
-  /// 2^ScalingOptions::min_coefficient_bits ulp (the units the values need forced it).
+  /// A non-zero off-diagonal transition coefficient F~_ij = F_ij 2^(e_j - e_i) is stored with
+  /// fewer than ScalingOptions::min_coefficient_bits significant bits (the units the values
+  /// need forced it): the model is rounded by more than 2^-bits relative.
   coefficient_low = 1u << 1,
   /// A unit reached its exponent limit (ScalingOptions::min_exponent / max_exponent).
   exponent_limit = 1u << 2,
@@ -34,7 +35,8 @@ struct ScalingOptions {
   /// fixed by hand) stay.
   bool schedule = true;
   /// A unit is refined only while every non-zero off-diagonal transition coefficient keeps at
-  /// least 2^min_coefficient_bits ulp (relative rounding of the model below 2^-(bits+1)).
+  /// least min_coefficient_bits significant bits (relative rounding of the model at most
+  /// 2^-bits; check_representability's default min_bits is the same 12).
   int min_coefficient_bits = 12;
   /// Below 2^warn_variance_bits ulp (relative resolution 2^-8 = 0.4 %) a stored variance
   /// raises ScalingWarning::variance_low, and a measurement variance noise_low.
