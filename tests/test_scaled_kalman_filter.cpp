@@ -239,6 +239,10 @@ TEST_CASE("Scaled KF: construction validates, a failed step leaves everything as
   F wedged(bad_model, x0, P0);
   CHECK(wedged.status() == Status::invalid_input);
   CHECK(wedged.predict() == Status::invalid_input);  // every step says so until reset
+  CHECK(wedged.reset(x0, P0) == Status::invalid_input);  // ... which needs a valid model
+  CHECK(wedged.set_model(m) == Status::ok);
+  CHECK(wedged.reset(x0, P0) == Status::ok);
+  CHECK(wedged.predict() == Status::ok);
 
   F kf(m, x0, P0);
   REQUIRE(kf.status() == Status::ok);

@@ -132,6 +132,7 @@ public:
   /// Replaces the model (set-up cost: converts it from double). The units stay; the schedule
   /// moves them at the next step if the new model needs it.
   Status set_model(const Model& model) noexcept {
+    model_valid_ = false;
     bool valid = true;
     for (int i = 0; i < N; ++i) {
       for (int j = 0; j < N; ++j) {
@@ -173,12 +174,14 @@ public:
       derive_units();
       convert_model();
     }
+    model_valid_ = true;
     status_ = Status::ok;
     return status_;
   }
 
   /// Re-initialises the state and covariance (physical units) and chooses the units for them.
   Status reset(const PhysicalState& x0, const PhysicalCovariance& P0) noexcept {
+    if (!model_valid_) return status_ = Status::invalid_input;  // set_model() first
     for (int i = 0; i < N; ++i) {
       if (!std::isfinite(x0(i)) || !(P0(i, i) >= 0.0)) return status_ = Status::invalid_input;
       for (int j = 0; j < N; ++j) {
@@ -1159,6 +1162,7 @@ private:
   detail::ScaledKalmanCore<T, N, M, Nu> filter_;
   ScalingOptions scaling_;
   Status status_ = Status::ok;
+  bool model_valid_ = false;  // the last set_model() succeeded
   std::uint8_t warnings_ = scaling_ok;
 
   // The model as normalised constants (fixed point), row-major.
