@@ -463,7 +463,7 @@ private:
         if constexpr (Nu > 0) {
           if (u_raw || u_phys) {
             bool saturated = false;
-            const Input u = convert_input<Physical>(u_raw, u_exponent, u_phys, saturated);
+            const Input u = to_stored<Physical>(u_raw, u_exponent, u_phys, g_, saturated);
             s = saturated ? Status::saturated : filter_.predict(F_, B_, u, Q);
           } else {
             s = filter_.predict(F_, Q);
@@ -552,7 +552,7 @@ private:
       Gain K;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         bool saturated = false;
-        const Measurement z = convert_measurement<Physical>(z_raw, z_exponent, z_phys, saturated);
+        const Measurement z = to_stored<Physical>(z_raw, z_exponent, z_phys, f_, saturated);
         // The model's R is kept converted (convert_model); this call's R is converted here.
         MeasurementNoise call_R_words;
         if (call_noise != nullptr) call_R_words = convert_noise(*nR, saturated);
@@ -658,46 +658,28 @@ private:
     return n;
   }
 
-  template <bool Physical>
-  Input convert_input(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
-                      bool& saturated) const noexcept {
-    Input u;
-    for (int l = 0; l < Nu; ++l) {
-      const int g = g_[static_cast<std::size_t>(l)];
+  /// Inputs or measurements in their stored units 2^units[k]: from doubles (Physical), or from
+  /// words of value word 2^exponent by a shift. `saturated` is set if an entry does not fit.
+  template <bool Physical, int Rows, std::size_t Units>
+  Eigen::Matrix<T, Rows, 1> to_stored(const Eigen::Matrix<T, Rows, 1>* words, int exponent,
+                                      const Eigen::Matrix<double, Rows, 1>* physical,
+                                      const std::array<int, Units>& units, bool& saturated) const noexcept {
+    Eigen::Matrix<T, Rows, 1> v;
+    for (int k = 0; k < Rows; ++k) {
+      const int unit = units[static_cast<std::size_t>(k)];
       detail::RawResult w{0, false};
       if constexpr (Physical) {
-        (void)u_raw;
-        (void)u_exponent;
-        w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*u_phys)(l), -g));
+        (void)words;
+        (void)exponent;
+        w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*physical)(k), -unit));
       } else {
-        (void)u_phys;
-        w = detail::shift_raw((*u_raw)(l).raw(), u_exponent - g);
+        (void)physical;
+        w = detail::shift_raw((*words)(k).raw(), exponent - unit);
       }
       saturated = saturated || w.saturated;
-      u(l) = T::from_raw(w.raw);
+      v(k) = T::from_raw(w.raw);
     }
-    return u;
-  }
-
-  template <bool Physical>
-  Measurement convert_measurement(const Measurement* z_raw, int z_exponent,
-                                  const PhysicalMeasurement* z_phys, bool& saturated) const noexcept {
-    Measurement z;
-    for (int k = 0; k < M; ++k) {
-      const int f = f_[static_cast<std::size_t>(k)];
-      detail::RawResult w{0, false};
-      if constexpr (Physical) {
-        (void)z_raw;
-        (void)z_exponent;
-        w = detail::fixed_from_double<T::frac_bits>(std::ldexp((*z_phys)(k), -f));
-      } else {
-        (void)z_phys;
-        w = detail::shift_raw((*z_raw)(k).raw(), z_exponent - f);
-      }
-      saturated = saturated || w.saturated;
-      z(k) = T::from_raw(w.raw);
-    }
-    return z;
+    return v;
   }
 
   MeasurementNoise convert_noise(const std::array<detail::Normalised, M * M>& nR,
@@ -896,23 +878,8 @@ private:
             if (lk > 0) bound(ei + lk - Bounds::gain_bits, ei + lk - (Bounds::gain_bits - 1));
           }
         }
-        for (int k = 0; k < N; ++k) {
-          if (k == i) continue;
-          const int ek = e[static_cast<std::size_t>(k)];
-          // Column i: F~_ki = F_ki 2^(e_i - e_k) keeps min_coefficient_bits significant bits (one bit of
-          // hysteresis): raw >= 2^(log2_floor + FB + e_i - e_k).
-          const auto& fc = nF_[idx(k, i)];
-          if (!fc.is_zero()) {
-            const int r = scaling_.min_coefficient_bits - FB - fc.log2_floor() + ek;
-            bound(r - 1, r);
-          }
-          // Row i: F~_ik = F_ik 2^(e_k - e_i) <= 2^(coefficient_bits - FB).
-          const auto& fr = nF_[idx(i, k)];
-          if (!fr.is_zero()) {
-            const int m = ek + detail::log2_ceil(fr) - (Bounds::coefficient_bits - FB);
-            bound(m, m + 1);
-          }
-        }
+        const CoefficientBounds cb = coefficient_bounds(i, e);
+        bound(cb.must, cb.refine);
         int next = ei;
         if (must != kNone && must > ei) {
           next = must;  // a bound is broken: coarsen
@@ -996,31 +963,46 @@ private:
     return true;
   }
 
+  /// The transition-coefficient rules' lower bounds on state i's exponent, given the other
+  /// states' exponents e (kNone: no bound):
+  ///   column i: F~_ki = F_ki 2^(e_i - e_k) keeps min_coefficient_bits significant bits (raw
+  ///             >= 2^(log2_floor + FB + e_i - e_k)), one bit of hysteresis for refining;
+  ///   row i:    F~_ik = F_ik 2^(e_k - e_i) <= 2^(coefficient_bits - FB).
+  struct CoefficientBounds {
+    int must = kNone, refine = kNone;
+  };
+  CoefficientBounds coefficient_bounds(int i, const std::array<int, N>& e) const noexcept {
+    constexpr int FB = T::frac_bits;
+    using Bounds = detail::UnitBounds;
+    CoefficientBounds b;
+    const auto bound = [&](int m, int r) {
+      if (m > b.must) b.must = m;
+      if (r > b.refine) b.refine = r;
+    };
+    for (int k = 0; k < N; ++k) {
+      if (k == i) continue;
+      const int ek = e[static_cast<std::size_t>(k)];
+      const auto& fc = nF_[idx(k, i)];
+      if (!fc.is_zero()) {
+        const int r = scaling_.min_coefficient_bits - FB - fc.log2_floor() + ek;
+        bound(r - 1, r);
+      }
+      const auto& fr = nF_[idx(i, k)];
+      if (!fr.is_zero()) {
+        const int m = ek + detail::log2_ceil(fr) - (Bounds::coefficient_bits - FB);
+        bound(m, m + 1);
+      }
+    }
+    return b;
+  }
+
   /// The coefficient rules' bounds on each state's exponent and which rows leave a state free
   /// (its unit does not set theirs), for the current units (units_settled()).
   void cache_unit_bounds() noexcept {
-    constexpr int FB = T::frac_bits;
-    using Bounds = detail::UnitBounds;
     for (int i = 0; i < N; ++i) {
-      int must = kNone, refine = kNone;
-      for (int k = 0; k < N; ++k) {
-        if (k == i) continue;
-        const int ek = exponent_of(k);
-        const auto& fc = nF_[idx(k, i)];
-        if (!fc.is_zero()) {
-          const int r = scaling_.min_coefficient_bits - FB - fc.log2_floor() + ek;
-          if (r - 1 > must) must = r - 1;
-          if (r > refine) refine = r;
-        }
-        const auto& fr = nF_[idx(i, k)];
-        if (!fr.is_zero()) {
-          const int m = ek + detail::log2_ceil(fr) - (Bounds::coefficient_bits - FB);
-          if (m > must) must = m;
-          if (m + 1 > refine) refine = m + 1;
-        }
-      }
-      coefficient_must_[static_cast<std::size_t>(i)] = must;
-      coefficient_refine_[static_cast<std::size_t>(i)] = refine;
+      const CoefficientBounds cb = coefficient_bounds(i, e_);
+      coefficient_must_[static_cast<std::size_t>(i)] = cb.must;
+      coefficient_refine_[static_cast<std::size_t>(i)] = cb.refine;
       for (int j = 0; j < M; ++j) {
         row_free_[static_cast<std::size_t>(i * M + j)] = !sets_row_unit(i, j);
       }
