@@ -45,7 +45,7 @@
 // update_raw). Construction and set_model() convert the double model once.
 #pragma once
 
-#include "microkf/kalman_filter.hpp"
+#include "microkf/extended_kalman_filter.hpp"
 #include "microkf/linear_model.hpp"
 #include "microkf/scalar/fixed.hpp"
 #include "microkf/scaling/detail/power_of_two.hpp"
@@ -72,12 +72,33 @@ template <class T>
 inline constexpr bool is_fixed_word_v = is_fixed_word<T>::value;
 
 /// The wrapped filter, with the gate threshold settable in stored units (NIS~ = NIS 2^-c), so
-/// that a change of c never converts a double on the target.
+/// that a change of c never converts a double on the target, and the two halves of a model
+/// step that a scaled EKF forms itself: a prediction whose x and F it has linearised, and an
+/// update whose innovation it has formed (both in stored units).
 template <class T, int N, int M, int Nu>
-class ScaledKalmanCore : public KalmanFilter<T, N, M, Nu> {
+class ScaledKalmanCore : public ExtendedKalmanFilter<T, N, M, Nu> {
+  using Base = ExtendedKalmanFilter<T, N, M, Nu>;
+
 public:
-  using KalmanFilter<T, N, M, Nu>::KalmanFilter;
+  using Base::Base;
   void set_stored_gate(const T& g) noexcept { this->gate_ = g; }
+
+  /// x = x_next, P = F P F^T + Q (the EKF's predict with f(x) and its Jacobian given).
+  Status predict_to(const typename Base::State& x_next, const typename Base::Transition& F,
+                    const typename Base::Covariance& Q) noexcept {
+    return detail::hot_step<T>([&] {
+      detail::StepOverflowScope<T> scope;
+      return this->commit_prediction(scope, x_next, F, Q);
+    });
+  }
+  /// The update with the innovation y = z - h(x) given.
+  template <int Mz>
+  UpdateResult<T, Mz> update_with_innovation(const Eigen::Matrix<T, Mz, N>& H,
+                                             const Eigen::Matrix<T, Mz, Mz>& R,
+                                             const Eigen::Matrix<T, Mz, 1>& y,
+                                             typename Base::template Gain<Mz>* K) noexcept {
+    return detail::hot_step<T>([&] { return this->template apply_update<Mz>(H, R, y, K); });
+  }
 };
 
 } // namespace detail
@@ -400,7 +421,7 @@ public:
   void clear_scaling_warnings() noexcept { warnings_ = scaling_ok; }
   const ScalingOptions& scaling_options() const noexcept { return scaling_; }
 
-private:
+protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its linearisations)
   using Transition = typename Filter::Transition;
   using InputMatrix = typename Filter::InputMatrix;
   using MeasurementMatrix = typename Filter::MeasurementMatrix;
@@ -434,13 +455,18 @@ private:
 
   // Physical: the inputs are doubles (host convenience). The word paths (Physical = false) are
   // their own instantiations, so a firmware that steps with words links no floating point.
+  // x_next (the scaled EKF): the predicted state f(x, u) as normalised values, stored in the
+  // units of the attempt; F_ then holds the Jacobian and u is not used.
   template <bool Physical>
   Status predict_core(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
-                      const std::array<detail::Normalised, N * N>* call_Q = nullptr) noexcept {
+                      const std::array<detail::Normalised, N * N>* call_Q = nullptr,
+                      const std::array<detail::Normalised, N>* x_next = nullptr) noexcept {
     if (status_ != Status::ok) return status_;
     if constexpr (!scales) {
       (void)u_raw;
       (void)u_exponent;
+      (void)call_Q;
+      (void)x_next;
       if constexpr (Nu > 0) {
         if (u_phys) return filter_.predict(F_, B_, u_phys->template cast<T>(), Q_);
         if (u_raw && u_exponent == 0) return filter_.predict(F_, B_, *u_raw, Q_);
@@ -460,7 +486,11 @@ private:
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         const auto acc_before = acc_;
         const Covariance Q = call_Q == nullptr ? release_noise(Qw_) : release_noise(call_noise_words(*call_Q));
-        if constexpr (Nu > 0) {
+        if (x_next != nullptr) {
+          bool saturated = false;
+          const State x = normalised_to_stored(*x_next, saturated);
+          s = saturated ? Status::saturated : filter_.predict_to(x, F_, Q);
+        } else if constexpr (Nu > 0) {
           if (u_raw || u_phys) {
             bool saturated = false;
             const Input u = to_stored<Physical>(u_raw, u_exponent, u_phys, g_, saturated);
@@ -493,10 +523,14 @@ private:
     }
   }
 
+  // innovation (the scaled EKF): y = z - h(x) as normalised values, stored in the measurement
+  // units of the attempt; H_ then holds the Jacobian and z is not used.
   template <bool Physical>
   UpdateResult<T, M> update_core(const Measurement* z_raw, int z_exponent,
                                  const PhysicalMeasurement* z_phys, const MeasurementNoise* R_raw,
-                                 int R_exponent, const PhysicalMeasurementNoise* R_phys) noexcept {
+                                 int R_exponent, const PhysicalMeasurementNoise* R_phys,
+                                 const std::array<detail::Normalised, M>* innovation = nullptr,
+                                 const std::array<detail::Normalised, M * M>* normalised_R = nullptr) noexcept {
     if (status_ != Status::ok) {
       UpdateResult<T, M> r;
       r.status = status_;
@@ -505,6 +539,8 @@ private:
       return r;
     }
     if constexpr (!scales) {
+      (void)innovation;
+      (void)normalised_R;
       // Words at an exponent: value = word 2^exponent (exact on IEEE types).
       const MeasurementNoise R = R_phys ? R_phys->template cast<T>().eval()
                                         : (R_raw ? (*R_raw * T(std::ldexp(1.0, R_exponent))).eval() : R_);
@@ -531,9 +567,10 @@ private:
         }
         nR = &call_R;
       }
+      if (normalised_R != nullptr) nR = normalised_R;
       if constexpr (Physical) {
         for (int k = 0; k < M; ++k) {
-          if (!std::isfinite((*z_phys)(k))) return invalid_update();
+          if (z_phys != nullptr && !std::isfinite((*z_phys)(k))) return invalid_update();
         }
       }
       Snapshot& before = saved_;
@@ -552,7 +589,8 @@ private:
       Gain K;
       for (int attempt = 0; attempt <= scaling_.max_retries; ++attempt) {
         bool saturated = false;
-        const Measurement z = to_stored<Physical>(z_raw, z_exponent, z_phys, f_, saturated);
+        const Measurement z = innovation != nullptr ? normalised_to_stored(*innovation, f_, saturated)
+                                                    : to_stored<Physical>(z_raw, z_exponent, z_phys, f_, saturated);
         // The model's R is kept converted (convert_model); this call's R is converted here.
         MeasurementNoise call_R_words;
         if (call_noise != nullptr) call_R_words = convert_noise(*nR, saturated);
@@ -563,7 +601,7 @@ private:
           r.innovation.setZero();
           r.S.setZero();
         } else {
-          r = filter_.update(H_, R, z, K);
+          r = innovation != nullptr ? filter_.update_with_innovation(H_, R, z, &K) : filter_.update(H_, R, z, K);
           if (call_noise != nullptr || noise_low_) {
             for (int k = 0; k < M; ++k) {
               const bool nonzero = !(*nR)[static_cast<std::size_t>(k * M + k)].is_zero();
@@ -606,6 +644,7 @@ private:
     State x;
     Covariance P;
     std::array<int, N> e;
+    std::array<int, M> f;
     int c;
     std::array<detail::Normalised, M * M> unit_R;
     std::array<std::int64_t, N * N> acc;
@@ -613,12 +652,13 @@ private:
     bool have_gain;
   };
   Snapshot snapshot() const noexcept {
-    return Snapshot{filter_.x(), filter_.P(), e_, c_, unit_R_, acc_, gain_, have_gain_};
+    return Snapshot{filter_.x(), filter_.P(), e_, f_, c_, unit_R_, acc_, gain_, have_gain_};
   }
   void restore(const Snapshot& s) noexcept {
     const bool same_R = same_octaves(s.unit_R, unit_R_);
     unit_R_ = s.unit_R;
-    if (s.e != e_ || s.c != c_ || !same_R) {
+    // (a scaled EKF restores its H before this, so derive_units() finds the snapshot's f)
+    if (s.e != e_ || s.c != c_ || !same_R || s.f != f_) {
       e_ = s.e;
       c_ = s.c;
       derive_units();
@@ -631,9 +671,10 @@ private:
     have_gain_ = s.have_gain;
   }
 
-  UpdateResult<T, M> invalid_update() const noexcept {
+  UpdateResult<T, M> invalid_update() const noexcept { return invalid_update_with(Status::invalid_input); }
+  UpdateResult<T, M> invalid_update_with(Status status) const noexcept {
     UpdateResult<T, M> r;
-    r.status = Status::invalid_input;
+    r.status = status;
     r.innovation.setZero();
     r.S.setZero();
     return r;
@@ -656,6 +697,24 @@ private:
     n.mantissa = word < 0 ? -static_cast<std::int32_t>(mm) : static_cast<std::int32_t>(mm);
     n.exponent = e;
     return n;
+  }
+
+  /// Normalised values (a scaled EKF's f(x) or innovation) as words in the units 2^units[k]:
+  /// one rounding each; `saturated` is set if an entry does not fit.
+  template <std::size_t Rows, std::size_t Units>
+  Eigen::Matrix<T, static_cast<int>(Rows), 1> normalised_to_stored(const std::array<detail::Normalised, Rows>& v,
+                                                                   const std::array<int, Units>& units,
+                                                                   bool& saturated) const noexcept {
+    Eigen::Matrix<T, static_cast<int>(Rows), 1> w;
+    for (int k = 0; k < static_cast<int>(Rows); ++k) {
+      const auto r = v[static_cast<std::size_t>(k)].template to_raw<T::frac_bits>(units[static_cast<std::size_t>(k)]);
+      saturated = saturated || r.saturated;
+      w(k) = T::from_raw(r.raw);
+    }
+    return w;
+  }
+  State normalised_to_stored(const std::array<detail::Normalised, N>& v, bool& saturated) const noexcept {
+    return normalised_to_stored(v, e_, saturated);
   }
 
   /// Inputs or measurements in their stored units 2^units[k]: from doubles (Physical), or from
