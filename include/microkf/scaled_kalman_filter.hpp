@@ -614,13 +614,15 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
         if (r.status != Status::saturated || attempt == scaling_.max_retries || !scaling_.schedule) {
           break;
         }
-        // First retry: the gain of unobserved states (coarsening those shrinks K~ and leaves
-        // H~); later ones: every state (values, innovation).
+        // The first retries: the gain of states that set no row's unit (coarsening those
+        // shrinks their K~ and leaves H~ and the measurement units; a gain can jump several
+        // octaves in one step, e.g. after a long gap); the last one: every state (values,
+        // innovation).
         if (!moved) {
           before = snapshot();
           moved = true;
         }
-        if (!coarsen_for_retry(/*all=*/saturated || attempt > 0)) break;
+        if (!coarsen_for_retry(/*all=*/saturated || attempt + 1 >= scaling_.max_retries)) break;
         warnings_ |= retried;
       }
       if (r.status == Status::ok) {
@@ -800,11 +802,13 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           if (need > f) f = need;
         }
       }
-      // R~_kk = R_kk 2^(c - 2 f_k) inside covariance_bits: a noisy row takes a coarser unit
-      // (H~ below 1) rather than lowering c for every state.
+      // R~_kk = R_kk 2^(c - 2 f_k) inside covariance_bits at the nominal c: a noisy row takes
+      // a coarser unit (H~ below 1) rather than lowering c for every state. (At the current c
+      // the rule would be circular: a c lowered once would set f, and f would hold c down.)
       const auto& r = unit_R_[static_cast<std::size_t>(k * M + k)];
       if (!r.is_zero()) {
-        const int need = detail::ceil_half(r.log2_floor() + 1 + T::frac_bits + c_ -
+        const int nominal = detail::UnitBounds::covariance_exponent(N, T::frac_bits);
+        const int need = detail::ceil_half(r.log2_floor() + 1 + T::frac_bits + nominal -
                                            detail::UnitBounds::covariance_bits(N));
         if (f == kNone || need > f) f = need;
       }
@@ -976,7 +980,8 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     int c = c_max < nominal ? c_max : nominal;
     if (c > c_ && c < c_ + 2 && c != nominal) c = c_;  // raise with a factor 4 to spare
     c = clamp_exponent(c);
-    if (e != e_ || c != c_) apply_units(e, c);
+    // A new R (nR) also moves the measurement units it bounds (derive_units in apply_units).
+    if (e != e_ || c != c_ || nR != nullptr) apply_units(e, c);
   }
 
   /// The schedule's per-state rules on the current words, with the transition-coefficient
@@ -1092,17 +1097,23 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     return !h.is_zero() && exponent_of(i) + detail::log2_ceil(h) == f_[static_cast<std::size_t>(j)];
   }
 
-  /// Coarsens for a retry: every state (all), or those whose unit does not set some row's
-  /// unit (which shrinks their gains). False when nothing could be coarsened.
+  /// Coarsens for a retry: every state (all), or else the states whose unit sets no row's unit
+  /// (their gains shrink, the measurement units stay), or if there are none those that leave
+  /// some row's unit to another state. False when nothing could be coarsened.
   bool coarsen_for_retry(bool all) noexcept {
+    std::array<int, N> sets{};  // rows whose unit state i sets
+    bool any_free = false;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < M; ++j) sets[static_cast<std::size_t>(i)] += sets_row_unit(i, j) ? 1 : 0;
+      any_free = any_free || sets[static_cast<std::size_t>(i)] == 0;
+    }
     auto e = e_;
     bool any = false;
     for (int i = 0; i < N; ++i) {
       const auto si = static_cast<std::size_t>(i);
       if (e_fixed_[si] || e_[si] >= scaling_.max_exponent) continue;
-      bool free_of_a_row = false;
-      for (int j = 0; j < M; ++j) free_of_a_row = free_of_a_row || !sets_row_unit(i, j);
-      if (all || free_of_a_row) {
+      const bool chosen = all || (any_free ? sets[si] == 0 : sets[si] < M);
+      if (chosen) {
         ++e[si];
         any = true;
       }
