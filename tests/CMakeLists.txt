@@ -42,6 +42,7 @@ microkf_add_test(test_extended_kalman_filter_oracle test_extended_kalman_filter_
 # and Eigen matrices of every scalar.
 microkf_add_test(test_fixed test_fixed.cpp)
 microkf_add_test(test_fixed_trig test_fixed_trig.cpp)
+microkf_add_test(test_integer_float test_integer_float.cpp)
 microkf_add_test(test_counted test_counted.cpp)
 microkf_add_test(test_scalar_eigen test_scalar_eigen.cpp)
 microkf_add_test(test_scalar_eigen_solve test_scalar_eigen_solve.cpp)

@@ -75,22 +75,24 @@ elseif(MODE STREQUAL "plain_include")
     run(${CMAKE_COMMAND} -DMICROKF_NM=${ARM_NM} -DMICROKF_ELF=${WORK_DIR}/firmware_main_m0plus.o
         -P "${SOURCE_DIR}/cmake/microkfFirmware.cmake")
     message(STATUS "Cortex-M0+ object: no heap or exception references")
-    # A scaled filter's step with word inputs refers to no floating-point routine.
-    set(scaled_step "${consumers}/plain_include/scaled_step_m0plus.cpp")
-    run(${ARM_GXX} -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft ${firmware_flags}
-        -c "${scaled_step}" -o "${WORK_DIR}/scaled_step_m0plus.o")
-    execute_process(COMMAND ${ARM_NM} -u "${WORK_DIR}/scaled_step_m0plus.o"
-                    OUTPUT_VARIABLE undefined RESULT_VARIABLE nm_rc)
-    if(NOT nm_rc EQUAL 0)
-      message(FATAL_ERROR "${ARM_NM} failed on the scaled step object")
-    endif()
-    string(REGEX MATCHALL
-           "U (__aeabi_(d|f|[ul]?[il]2[df])[a-z0-9]*|(sqrt|ldexp|frexp|floor|ceil|fabs|sin|cos|atan2|log|exp)f?)[\r\n]"
-           float_refs "${undefined}")
-    if(float_refs)
-      message(FATAL_ERROR "the scaled step with word inputs refers to floating point: ${float_refs}")
-    endif()
-    message(STATUS "Cortex-M0+ scaled step (word inputs): no floating-point references")
+    # A scaled filter's step with word inputs, and a user model evaluated in IntegerFloat,
+    # refer to no floating-point routine.
+    foreach(unit scaled_step_m0plus integer_float_m0plus)
+      run(${ARM_GXX} -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft ${firmware_flags}
+          -c "${consumers}/plain_include/${unit}.cpp" -o "${WORK_DIR}/${unit}.o")
+      execute_process(COMMAND ${ARM_NM} -u "${WORK_DIR}/${unit}.o"
+                      OUTPUT_VARIABLE undefined RESULT_VARIABLE nm_rc)
+      if(NOT nm_rc EQUAL 0)
+        message(FATAL_ERROR "${ARM_NM} failed on ${unit}.o")
+      endif()
+      string(REGEX MATCHALL
+             "U (__aeabi_(d|f|[ul]?[il]2[df])[a-z0-9]*|(sqrt|ldexp|frexp|floor|ceil|fabs|sin|cos|atan2|log|exp)f?)[\r\n]"
+             float_refs "${undefined}")
+      if(float_refs)
+        message(FATAL_ERROR "${unit}.cpp refers to floating point: ${float_refs}")
+      endif()
+      message(STATUS "Cortex-M0+ ${unit}: no floating-point references")
+    endforeach()
   else()
     message(STATUS "arm-none-eabi-g++ not found: Cortex-M0+ compile skipped")
   endif()
