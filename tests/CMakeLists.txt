@@ -87,6 +87,7 @@ target_include_directories(test_consistency_tilt PRIVATE "${PROJECT_SOURCE_DIR}/
 microkf_add_test(test_kalman_filter_scalars test_kalman_filter_scalars.cpp)
 # The scaled KF: physical models on fixed point, units chosen and moved by the filter.
 microkf_add_test(test_scaled_kalman_filter test_scaled_kalman_filter.cpp)
+microkf_add_test(test_scaled_extended_kalman_filter test_scaled_extended_kalman_filter.cpp)
 microkf_add_test(test_representability test_representability.cpp)
 microkf_add_test(test_extended_kalman_filter_scalars test_extended_kalman_filter_scalars.cpp)
 
@@ -96,10 +97,12 @@ foreach(t test_tilt_model test_tilt_pipeline test_tilt_filters)
   target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
   target_compile_definitions(${t} PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
 endforeach()
-# The tilt KF on the library's scaling (examples/tilt/tilt_scaled_kf.hpp), whole recording.
-microkf_add_test(test_tilt_scaled_kf test_tilt_scaled_kf.cpp)
-target_include_directories(test_tilt_scaled_kf PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
-target_compile_definitions(test_tilt_scaled_kf PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
+# The tilt KF and EKF on the library's scaling (examples/tilt/tilt_scaled_*.hpp), whole recordings.
+foreach(t test_tilt_scaled_kf test_tilt_scaled_ekf)
+  microkf_add_test(${t} ${t}.cpp)
+  target_include_directories(${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
+  target_compile_definitions(${t} PRIVATE TILT_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/tilt/data")
+endforeach()
 # The structure-aware tilt EKF (examples/tilt/tilt_fast_filter.hpp) against the library EKF.
 microkf_add_test(test_tilt_fast_filter test_tilt_fast_filter.cpp)
 target_include_directories(test_tilt_fast_filter PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")

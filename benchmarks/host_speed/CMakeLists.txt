@@ -15,4 +15,5 @@ endif()
 # The scaled KF's step against the unscaled one (the cost of the library's units).
 add_executable(bench_scaled bench_scaled.cpp)
 target_link_libraries(bench_scaled PRIVATE microkf::microkf)
+target_include_directories(bench_scaled PRIVATE "${PROJECT_SOURCE_DIR}/examples/tilt")
 microkf_target_warnings(bench_scaled)

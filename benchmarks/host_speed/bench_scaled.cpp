@@ -6,8 +6,14 @@
 //   bench_scaled [steps per run, default 200000]
 //
 // Cases: the 2-state tilt KF (angle, gyro bias, gyro input; the scaling's worst ratio, its
-// bookkeeping is O(N) against an O(N^3) step) and the 4-state constant-velocity KF with an
-// input and a correlated 2-row R (the FilterPy kf_cv2d_ctrl model).
+// bookkeeping is O(N) against an O(N^3) step), the 4-state constant-velocity KF with an
+// input and a correlated 2-row R (the FilterPy kf_cv2d_ctrl model), and the tilt EKF with the
+// gravity measurement (examples/tilt/tilt_scaled_ekf.hpp): Scaled<ExtendedKalmanFilter>
+// evaluating the SI model in IntegerFloat against ExtendedKalmanFilter<q16_16> evaluating the
+// same model code in q16_16 (the SI values happen to fit q16_16 for this model).
+#include "tilt_scaled_ekf.hpp"
+
+#include <microkf/scaled_extended_kalman_filter.hpp>
 #include <microkf/scaled_kalman_filter.hpp>
 
 #include <algorithm>
@@ -77,6 +83,52 @@ void compare(const char* name, const microkf::LinearModel<N, M, Nu>& model,
               plain_ns, scaled_ns / plain_ns);
 }
 
+/// The tilt EKF, scaled (model in IntegerFloat, word inputs) against unscaled (model in q16_16).
+void compare_tilt_ekf(int steps) {
+  using Scaled = microkf::Scaled<microkf::ExtendedKalmanFilter<q16_16, 2, 2, 1>>;
+  using S = Scaled::ModelScalar;
+  using Plain = microkf::ExtendedKalmanFilter<q16_16, 2, 2, 1>;
+  const double dt = 1.0 / 285.7, g = 9.81, r = g * g * 7.6e-5;
+  Eigen::Matrix2d P0;
+  P0 << 0.03, 0, 0, 0.0027;
+  Scaled scaled(Eigen::Vector2d::Zero(), P0);
+  Plain plain(Eigen::Matrix<q16_16, 2, 1>::Zero(), P0.cast<q16_16>());
+  tilt::SiTiltProcess<S> sp;
+  tilt::SiGravity<S> sg;
+  sp.q << S::from_double(1e-9), S(0), S(0), S::from_double(3e-11);
+  sg.g = S::from_double(g);
+  sg.r << S::from_double(r), S(0), S(0), S::from_double(r);
+  const S sdt = S::from_double(dt);
+  tilt::SiTiltProcess<q16_16> pp;
+  tilt::SiGravity<q16_16> pg;
+  pp.q << q16_16(1e-9), q16_16(0), q16_16(0), q16_16(3e-11);
+  pg.g = q16_16(g);
+  pg.r << q16_16(r), q16_16(0), q16_16(0), q16_16(r);
+  const q16_16 pdt(dt);
+  // z = g [sin d, cos d] near the frame angle (d small), as the rotated measurement is.
+  auto inputs = [](int i, Eigen::Matrix<q16_16, 1, 1>& u, Eigen::Matrix<q16_16, 2, 1>& z) {
+    u(0) = q16_16::from_raw(1000 + (i & 63));
+    z(0) = q16_16::from_raw(((i * 37) & 1023) - 512);
+    z(1) = q16_16::from_raw(642908 + ((i * 11) & 255));  // about 9.81
+  };
+  const double scaled_ns = best_ns(steps, [&](int i) {
+    Eigen::Matrix<q16_16, 1, 1> u;
+    Eigen::Matrix<q16_16, 2, 1> z;
+    inputs(i, u, z);
+    scaled.predict_raw(sp, u, 0, sdt);
+    scaled.update_raw(sg, z, 0);
+  });
+  const double plain_ns = best_ns(steps, [&](int i) {
+    Eigen::Matrix<q16_16, 1, 1> u;
+    Eigen::Matrix<q16_16, 2, 1> z;
+    inputs(i, u, z);
+    plain.predict(pp, u, pdt);
+    plain.update(pg, z);
+  });
+  std::printf("%-28s scaled %7.1f ns/step   unscaled %7.1f ns/step   ratio %.2f\n", "tilt EKF (2 states, 2 rows)",
+              scaled_ns, plain_ns, scaled_ns / plain_ns);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -107,5 +159,7 @@ int main(int argc, char** argv) {
     const Eigen::Vector4d P0d(4, 1, 4, 1);
     compare<4, 2, 2>("constant velocity (4, 2, 2)", m, Eigen::Vector4d::Zero(), P0d.asDiagonal(), steps);
   }
+  std::printf("q16_16 EKF step (model-based predict + update)\n");
+  compare_tilt_ekf(steps);
   return 0;
 }

@@ -9,10 +9,12 @@
 
 #include "microkf/scalar/overflow_flag.hpp"
 #include "microkf/scalar/traits.hpp"
-// Scalars: Fixed<I, F> (q16_16, q1_31), Counted<T>, their math, and their Eigen glue.
+// Scalars: Fixed<I, F> (q16_16, q1_31), Counted<T>, their math, and their Eigen glue;
+// IntegerFloat, the scaled filters' model scalar on fixed point.
 #include "microkf/scalar/fixed.hpp"
 #include "microkf/scalar/fixed_trig.hpp"
 #include "microkf/scalar/counted.hpp"
+#include "microkf/scalar/integer_float.hpp"
 #include "microkf/scalar/math.hpp"
 #include "microkf/scalar/eigen.hpp"
 
@@ -28,6 +30,7 @@
 #include "microkf/scaled_kalman_filter.hpp"
 #include "microkf/scaling/representability.hpp"
 #include "microkf/extended_kalman_filter.hpp"
+#include "microkf/scaled_extended_kalman_filter.hpp"
 #include "microkf/steady_state_kalman_filter.hpp"
 #include "microkf/merwe_sigma_points.hpp"
 #include "microkf/unscented_kalman_filter.hpp"

@@ -1,0 +1,176 @@
+// The tilt EKF (kind ekf of tilt_runner.hpp) on the library's scaling: the process and the
+// gravity measurement are written once, in SI units and templated on the model scalar, and
+// microkf::Scaled<ExtendedKalmanFilter<T, 2, 2, 1>> evaluates them (in IntegerFloat on fixed
+// point), chooses and moves the units, and accumulates the sub-resolution process noise.
+// No unit table, bias-unit schedule, noise accumulator or spread scaling here.
+//
+//   tilt::ScaledTiltEkf<microkf::q16_16> ekf{params};
+//   microkf::Status s = ekf.step(make_step_input(sample, dt, params));
+//   double theta = ekf.angle();   // rad, wrapped to (-pi, pi]
+//
+// Model (SI): x = [theta, b], u = the in-plane rate,
+//   f(x, u) = [theta + dt (u - b), b],  F = [[1, -dt], [0, 1]],  Q = diag(q_angle (2), K^2 dt)
+//   h(x) = g [sin(theta - theta_c), cos(theta - theta_c)],  H = g [[cos, 0], [-sin, 0]],
+//   z_c = Rot(-theta_c) a_n,  R = g^2 r I  (r: angle variance (3); a_n: the in-plane
+//   accelerometer scaled to magnitude g, tilt_input.hpp)
+// in the frame turned by the predicted angle theta_c, as GravityMeasurement (tilt_model.hpp)
+// explains: S is then nearly diagonal. The runner's conventions hold: the angle wrapped after
+// each step, the ceiling TiltParams::max_angle_state_sigma on the angle's variance and the floor
+// TiltParams::min_bias_sigma on the bias's. Host code (inputs as double).
+#pragma once
+
+#include "tilt_input.hpp"
+#include "tilt_params.hpp"
+#include "tilt_units.hpp"  // kPi
+
+#include <microkf/scaled_extended_kalman_filter.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <type_traits>
+
+namespace tilt {
+
+/// A physical constant in the model scalar S (set-up or host code).
+template <class S>
+S si_constant(double v) {
+  if constexpr (std::is_same_v<S, microkf::IntegerFloat>) {
+    return microkf::IntegerFloat::from_double(v);
+  } else {
+    return static_cast<S>(v);
+  }
+}
+
+/// theta_k = theta_{k-1} + dt (u - b), b_k = b_{k-1}; Q set per step.
+template <class S>
+struct SiTiltProcess {
+  Eigen::Matrix<S, 2, 2> q;
+
+  Eigen::Matrix<S, 2, 1> f(const Eigen::Matrix<S, 2, 1>& x, const Eigen::Matrix<S, 1, 1>& u,
+                           const S& dt) const {
+    Eigen::Matrix<S, 2, 1> next;
+    next(0) = x(0) + dt * (u(0) - x(1));
+    next(1) = x(1);
+    return next;
+  }
+  Eigen::Matrix<S, 2, 2> jacobian(const Eigen::Matrix<S, 2, 1>&, const Eigen::Matrix<S, 1, 1>&,
+                                  const S& dt) const {
+    Eigen::Matrix<S, 2, 2> F;
+    F(0, 0) = S(1);
+    F(0, 1) = -dt;
+    F(1, 0) = S(0);
+    F(1, 1) = S(1);
+    return F;
+  }
+  Eigen::Matrix<S, 2, 2> noise(const S&) const { return q; }
+};
+
+/// z = g [sin(theta - theta_c), cos(theta - theta_c)] in the frame turned by theta_c.
+template <class S>
+struct SiGravity {
+  static constexpr int rows = 2;
+  S g = S(0);
+  S center = S(0);  ///< theta_c, rad
+  Eigen::Matrix<S, 2, 2> r;
+
+  Eigen::Matrix<S, 2, 1> h(const Eigen::Matrix<S, 2, 1>& x) const {
+    using std::cos;
+    using std::sin;
+    const S d = x(0) - center;
+    Eigen::Matrix<S, 2, 1> z;
+    z(0) = g * sin(d);
+    z(1) = g * cos(d);
+    return z;
+  }
+  Eigen::Matrix<S, 2, 2> jacobian(const Eigen::Matrix<S, 2, 1>& x) const {
+    using std::cos;
+    using std::sin;
+    const S d = x(0) - center;
+    Eigen::Matrix<S, 2, 2> H;
+    H(0, 0) = g * cos(d);
+    H(0, 1) = S(0);
+    H(1, 0) = -(g * sin(d));
+    H(1, 1) = S(0);
+    return H;
+  }
+  Eigen::Matrix<S, 2, 2> noise() const { return r; }
+};
+
+template <class T>
+class ScaledTiltEkf {
+ public:
+  using Filter = microkf::Scaled<microkf::ExtendedKalmanFilter<T, 2, 2, 1>>;
+  using S = typename Filter::ModelScalar;
+
+  explicit ScaledTiltEkf(const TiltParams& params, const microkf::ScalingOptions& scaling = {})
+      : params_(params), scaling_(scaling) {
+    gravity_.g = si_constant<S>(params.gravity);
+  }
+
+  /// One step; the first one initialises the angle from its accelerometer (no predict).
+  microkf::Status step(const StepInput<double>& in) {
+    if (!filter_) {
+      const Eigen::Vector2d x0(std::atan2(in.acc_y, in.acc_z), params_.initial_bias);
+      Eigen::Matrix2d P0 = Eigen::Matrix2d::Zero();
+      P0(0, 0) = params_.initial_angle_sigma * params_.initial_angle_sigma;
+      P0(1, 1) = params_.initial_bias_sigma * params_.initial_bias_sigma;
+      filter_.emplace(x0, P0, microkf::FilterOptions{}, scaling_);
+      return filter_->status();
+    }
+    // Process noise with the ceiling on the angle variance and the floor on the bias variance.
+    const Eigen::Matrix2d P = filter_->P();
+    const double cap = params_.max_angle_state_sigma * params_.max_angle_state_sigma;
+    double q_angle = std::min(in.q_angle, std::max(cap - P(0, 0), 0.0));
+    double q_bias = params_.bias_random_walk * params_.bias_random_walk * in.dt;
+    const double floor = params_.min_bias_sigma * params_.min_bias_sigma;
+    if (floor - P(1, 1) > q_bias) q_bias = floor - P(1, 1);
+    process_.q(0, 0) = si_constant<S>(q_angle);
+    process_.q(0, 1) = S(0);
+    process_.q(1, 0) = S(0);
+    process_.q(1, 1) = si_constant<S>(q_bias);
+    Eigen::Matrix<double, 1, 1> u;
+    u << in.rate;
+    const microkf::Status predicted = filter_->predict(process_, u, in.dt);
+
+    // z_c = Rot(-theta_c) g a / |a| (in-plane accelerometer, magnitude g), theta_c the prior.
+    const double center = filter_->x()(0);
+    const double norm = std::hypot(in.acc_y, in.acc_z);
+    const double k = norm > 0.0 ? params_.gravity / norm : 0.0;
+    const double ay = k * in.acc_y, az = k * in.acc_z;
+    const double c = std::cos(center), s = std::sin(center);
+    Eigen::Vector2d z(ay * c - az * s, az * c + ay * s);
+    const double r = params_.gravity * params_.gravity * angle_variance(in, params_);
+    gravity_.center = si_constant<S>(center);
+    gravity_.r(0, 0) = si_constant<S>(r);
+    gravity_.r(1, 1) = gravity_.r(0, 0);
+    gravity_.r(0, 1) = S(0);
+    gravity_.r(1, 0) = S(0);
+    const microkf::Status updated = filter_->update(gravity_, z).status;
+
+    Eigen::Vector2d x = filter_->x();
+    if (x(0) > kPi || x(0) <= -kPi) {
+      x(0) = std::remainder(x(0), 2 * kPi);
+      filter_->set_x(x);
+    }
+    return predicted != microkf::Status::ok ? predicted : updated;
+  }
+
+  bool initialised() const { return filter_.has_value(); }
+  double angle() const { return filter_ ? filter_->x()(0) : 0.0; }  ///< rad
+  double bias() const { return filter_ ? filter_->x()(1) : 0.0; }   ///< rad/s
+  double angle_variance_now() const { return filter_ ? filter_->P()(0, 0) : 0.0; }  ///< rad^2
+  double angle_sigma() const { return std::sqrt(angle_variance_now()); }
+  const Filter& filter() const { return *filter_; }
+
+ private:
+  TiltParams params_;
+  microkf::ScalingOptions scaling_;
+  std::optional<Filter> filter_;
+  SiTiltProcess<S> process_{};
+  SiGravity<S> gravity_{};
+};
+
+} // namespace tilt

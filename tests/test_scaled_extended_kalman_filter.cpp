@@ -1,0 +1,202 @@
+// Scaled<ExtendedKalmanFilter>: the range-bearing FilterPy case (ekf_range.json) run from its
+// physical model on every scalar. double and float give ExtendedKalmanFilter's bits; q16_16
+// and q1_31 stay within 0.1 and 0.02 reference sigma of FilterPy with every step ok (the
+// issue's goals; the unscaled q16_16 EKF on the same matrices ends 8 sigma away). Failure
+// paths: a rejected or saturated step leaves the filter bit for bit as it was.
+#include <microkf/scaled_extended_kalman_filter.hpp>
+
+#include <microkf_test/catch.hpp>
+#include <microkf_test/oracle.hpp>
+#include <microkf_test/physical_models.hpp>
+
+#include <microkf/scalar/fixed.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using microkf::Status;
+using microkf_test::OracleCase;
+
+namespace {
+
+template <class T>
+using ScaledEkf = microkf::Scaled<microkf::ExtendedKalmanFilter<T, 4, 2>>;
+
+template <class S>
+struct RangeModels {
+  microkf_test::PhysicalConstantVelocity<S> motion;
+  microkf_test::PhysicalRangeBearing<S> sensor;
+  S dt;
+};
+
+template <class S>
+RangeModels<S> range_models(const OracleCase& c) {
+  RangeModels<S> m;
+  m.motion.Q = microkf_test::model_matrix<S, 4, 4>(Eigen::Matrix<double, 4, 4>(c.Q));
+  m.sensor.R = microkf_test::model_matrix<S, 2, 2>(Eigen::Matrix<double, 2, 2>(c.R));
+  m.dt = microkf_test::model_constant<S>(1.0);  // the file's dt
+  return m;
+}
+
+struct Deviation {
+  double max_sigma = 0.0;  // worst |x - x_ref| / sqrt(P_ref_ii), priors and posteriors
+  double max_P_rel = 0.0;  // worst |P_ii - P_ref_ii| / P_ref_ii
+  int not_ok = 0;
+};
+
+/// Replays the file through the physical entry points, or (words) through predict_raw and
+/// update_raw with z given as words at an exponent of the caller's choice.
+template <class T>
+Deviation replay_range(const OracleCase& c, bool words, const microkf::FilterOptions& options = {}) {
+  using Ekf = ScaledEkf<T>;
+  using S = typename Ekf::ModelScalar;
+  const RangeModels<S> m = range_models<S>(c);
+  Ekf ekf(Eigen::Matrix<double, 4, 1>(c.x0), Eigen::Matrix<double, 4, 4>(c.P0), options);
+  REQUIRE(ekf.status() == Status::ok);
+  Deviation d;
+  auto compare = [&](const Eigen::MatrixXd& x_ref, const Eigen::MatrixXd& P_ref) {
+    const auto x = ekf.x();
+    const auto P = ekf.P();
+    for (int i = 0; i < 4; ++i) {
+      d.max_sigma = std::max(d.max_sigma, std::fabs(x(i) - x_ref(i)) / std::sqrt(P_ref(i, i)));
+      d.max_P_rel = std::max(d.max_P_rel, std::fabs(P(i, i) - P_ref(i, i)) / P_ref(i, i));
+    }
+  };
+  for (const auto& s : c.steps) {
+    const Status ps = words ? ekf.predict_raw(m.motion, m.dt) : ekf.predict(m.motion, 1.0);
+    if (ps != Status::ok) ++d.not_ok;
+    compare(s.x_prior, s.P_prior);
+    if (s.z) {
+      const Eigen::Matrix<double, 2, 1> z = *s.z;
+      microkf::Status us;
+      if (words) {
+        if constexpr (microkf::detail::is_fixed_word_v<T>) {
+          // z_k = word 2^-22 (2^-22 m and rad resolution; ranges up to 512 m fit): the
+          // update_raw exponent is then frac_bits - 22.
+          typename Ekf::Measurement zw;
+          for (int k = 0; k < 2; ++k) {
+            zw(k) = T::from_raw(static_cast<std::int32_t>(std::lround(std::ldexp(z(k), 22))));
+          }
+          us = ekf.update_raw(m.sensor, zw, T::frac_bits - 22).status;
+        } else {
+          us = ekf.update_raw(m.sensor, z.template cast<T>().eval()).status;
+        }
+      } else {
+        us = ekf.update(m.sensor, z).status;
+      }
+      if (us != Status::ok) ++d.not_ok;
+    }
+    compare(s.x_post, s.P_post);
+  }
+  return d;
+}
+
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+} // namespace
+
+TEST_CASE("Scaled EKF on double and float is ExtendedKalmanFilter bit for bit") {
+  const OracleCase c = microkf_test::load_oracle("ekf_range.json");
+  auto run = [&](auto tag) {
+    using T = decltype(tag);
+    const RangeModels<T> m = range_models<T>(c);
+    ScaledEkf<T> scaled(Eigen::Matrix<double, 4, 1>(c.x0), Eigen::Matrix<double, 4, 4>(c.P0));
+    microkf::ExtendedKalmanFilter<T, 4, 2> plain(Eigen::Matrix<double, 4, 1>(c.x0).cast<T>(),
+                                                 Eigen::Matrix<double, 4, 4>(c.P0).cast<T>());
+    for (const auto& s : c.steps) {
+      REQUIRE(scaled.predict(m.motion, 1.0) == plain.predict(m.motion, T(1)));
+      if (s.z) {
+        const Eigen::Matrix<double, 2, 1> z = *s.z;
+        REQUIRE(scaled.update(m.sensor, z).status == plain.update(m.sensor, z.cast<T>().eval()).status);
+      }
+      REQUIRE(same_bits(scaled.filter().x(), plain.x()));
+      REQUIRE(same_bits(scaled.filter().P(), plain.P()));
+    }
+  };
+  run(double{});
+  run(float{});
+}
+
+TEST_CASE("Scaled EKF on fixed point tracks FilterPy from the physical model") {
+  const OracleCase c = microkf_test::load_oracle("ekf_range.json");
+  SECTION("q16_16, physical inputs: within 0.1 sigma") {
+    const Deviation d = replay_range<microkf::q16_16>(c, false);
+    INFO("max sigma " << d.max_sigma << ", max P rel " << d.max_P_rel);
+    CHECK(d.not_ok == 0);
+    CHECK(d.max_sigma <= 0.1);
+  }
+  SECTION("q1_31, physical inputs: within 0.02 sigma") {
+    const Deviation d = replay_range<microkf::q1_31>(c, false);
+    INFO("max sigma " << d.max_sigma << ", max P rel " << d.max_P_rel);
+    CHECK(d.not_ok == 0);
+    CHECK(d.max_sigma <= 0.02);
+  }
+  SECTION("q16_16 and q1_31, words (no floating point per step)") {
+    const Deviation a = replay_range<microkf::q16_16>(c, true);
+    const Deviation b = replay_range<microkf::q1_31>(c, true);
+    INFO("q16_16 " << a.max_sigma << ", q1_31 " << b.max_sigma);
+    CHECK(a.not_ok == 0);
+    CHECK(b.not_ok == 0);
+    CHECK(a.max_sigma <= 0.1);
+    CHECK(b.max_sigma <= 0.02);
+  }
+  SECTION("sequential update, q16_16") {
+    microkf::FilterOptions o;
+    o.sequential_update = true;
+    const Deviation d = replay_range<microkf::q16_16>(c, false, o);
+    INFO("max sigma " << d.max_sigma);
+    CHECK(d.not_ok == 0);
+    CHECK(d.max_sigma <= 0.1);
+  }
+}
+
+TEST_CASE("Scaled EKF: a failed step leaves the filter bit for bit as it was") {
+  const OracleCase c = microkf_test::load_oracle("ekf_range.json");
+  auto run = [&](auto tag) {
+    using T = decltype(tag);
+    using Ekf = ScaledEkf<T>;
+    using S = typename Ekf::ModelScalar;
+    const RangeModels<S> m = range_models<S>(c);
+    microkf::FilterOptions o;
+    o.gate_threshold = 13.8;  // chi-square 99.9 %, 2 dof
+    Ekf ekf(Eigen::Matrix<double, 4, 1>(c.x0), Eigen::Matrix<double, 4, 4>(c.P0), o);
+    for (std::size_t k = 0; k < 10; ++k) {
+      REQUIRE(ekf.predict(m.motion, 1.0) == Status::ok);
+      if (c.steps[k].z) REQUIRE(ekf.update(m.sensor, Eigen::Matrix<double, 2, 1>(*c.steps[k].z)).status == Status::ok);
+    }
+    REQUIRE(ekf.predict(m.motion, 1.0) == Status::ok);  // step 10's prior
+    const auto x = ekf.x_stored();
+    const auto P = ekf.P_stored();
+    int e[4];
+    for (int i = 0; i < 4; ++i) e[i] = ekf.state_exponent(i);
+    const int cov = ekf.covariance_exponent();
+    auto unchanged = [&] {
+      REQUIRE(same_bits(ekf.x_stored(), x));
+      REQUIRE(same_bits(ekf.P_stored(), P));
+      for (int i = 0; i < 4; ++i) REQUIRE(ekf.state_exponent(i) == e[i]);
+      REQUIRE(ekf.covariance_exponent() == cov);
+    };
+    const Eigen::Matrix<double, 2, 1> z = *c.steps[10].z;
+    Eigen::Matrix<double, 2, 1> bad = z;
+    bad(0) = std::numeric_limits<double>::quiet_NaN();
+    CHECK(ekf.update(m.sensor, bad).status == Status::invalid_input);
+    unchanged();
+    bad = z;
+    bad(0) += 1e4;  // 10 km off: rejected by the gate (or saturated on fixed point)
+    const Status s = ekf.update(m.sensor, bad).status;
+    CHECK((s == Status::rejected_by_gate || s == Status::saturated));
+    unchanged();
+    CHECK(ekf.predict(m.motion, 0.0) == Status::invalid_input);
+    CHECK(ekf.predict(m.motion, -1.0) == Status::invalid_input);
+    unchanged();
+    // and it goes on from there
+    CHECK(ekf.update(m.sensor, z).status == Status::ok);
+  };
+  run(double{});
+  run(microkf::q16_16{});
+  run(microkf::q1_31{});
+}
