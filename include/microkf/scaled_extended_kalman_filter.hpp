@@ -281,15 +281,14 @@ private:
     }
     if (!valid) return Status::invalid_input;
     // The Jacobian is this step's F: its words now, the coefficient rules when an octave moved.
-    // Q bounds the covariance exponent the same way (cached with the units).
+    // Q's diagonal bounds the covariance exponent (the bound is cached with the units).
     const bool F_moved = !same_octaves(nF, this->nF_);
-    const bool Q_moved = !same_octaves(nQ, this->nQ_);
     this->nF_ = nF;
-    if (Q_moved) this->nQ_ = nQ;
-    if (F_moved || Q_moved) {
-      this->convert_model();
-    } else {
-      convert_transition();
+    convert_transition();
+    if (F_moved) this->cache_unit_bounds();
+    if (!same_octaves(nQ, this->nQ_)) {
+      this->nQ_ = nQ;
+      this->noise_limit_ = this->noise_covariance_limit(this->unit_R_);
     }
     return this->template predict_core<false>(nullptr, 0, nullptr, &nQ, &nx);
   }
@@ -326,11 +325,8 @@ private:
     // (derive_units): the words are then re-expressed; otherwise only H~ is converted.
     const bool H_moved = !same_octaves(nH, this->nH_);
     this->nH_ = nH;
-    if (H_moved) {
-      this->apply_units(this->e_, this->c_);
-    } else {
-      convert_measurement_matrix();
-    }
+    if (H_moved) this->rederive_measurement_units();
+    convert_measurement_matrix();
     return this->template update_core<false>(nullptr, 0, nullptr, nullptr, 0, nullptr, &ny, &nR);
   }
 

@@ -980,8 +980,11 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     int c = c_max < nominal ? c_max : nominal;
     if (c > c_ && c < c_ + 2 && c != nominal) c = c_;  // raise with a factor 4 to spare
     c = clamp_exponent(c);
-    // A new R (nR) also moves the measurement units it bounds (derive_units in apply_units).
-    if (e != e_ || c != c_ || nR != nullptr) apply_units(e, c);
+    if (e != e_ || c != c_) {
+      apply_units(e, c);
+    } else if (nR != nullptr) {
+      rederive_measurement_units();  // a new R bounds the measurement units and c
+    }
   }
 
   /// The schedule's per-state rules on the current words, with the transition-coefficient
@@ -1060,16 +1063,37 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     return b;
   }
 
+  /// After a change of H or of the R that sets the units (same state units): the measurement
+  /// units from derive_units(); if one moved, every word is re-expressed (apply_units),
+  /// otherwise only the noise bound on c and which rows leave a state free are refreshed.
+  void rederive_measurement_units() noexcept {
+    const auto f_before = f_;
+    derive_units();
+    if (f_ != f_before) {
+      f_ = f_before;
+      apply_units(e_, c_);
+      return;
+    }
+    noise_limit_ = noise_covariance_limit(unit_R_);
+    cache_row_free();
+  }
+
+  void cache_row_free() noexcept {
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < M; ++j) {
+        row_free_[static_cast<std::size_t>(i * M + j)] = !sets_row_unit(i, j);
+      }
+    }
+  }
+
   /// The coefficient rules' bounds on each state's exponent and which rows leave a state free
   /// (its unit does not set theirs), for the current units (units_settled()).
   void cache_unit_bounds() noexcept {
+    cache_row_free();
     for (int i = 0; i < N; ++i) {
       const CoefficientBounds cb = coefficient_bounds(i, e_);
       coefficient_must_[static_cast<std::size_t>(i)] = cb.must;
       coefficient_refine_[static_cast<std::size_t>(i)] = cb.refine;
-      for (int j = 0; j < M; ++j) {
-        row_free_[static_cast<std::size_t>(i * M + j)] = !sets_row_unit(i, j);
-      }
       for (int k = 0; k < N; ++k) {  // F~_ik stored with fewer than min_coefficient_bits bits
         if (k == i || nF_[idx(i, k)].is_zero()) continue;
         const std::uint32_t f = detail::magnitude32(F_(i, k).raw());
