@@ -35,7 +35,7 @@ RangeModels<S> range_models(const OracleCase& c) {
   RangeModels<S> m;
   m.motion.Q = microkf_test::model_matrix<S, 4, 4>(Eigen::Matrix<double, 4, 4>(c.Q));
   m.sensor.R = microkf_test::model_matrix<S, 2, 2>(Eigen::Matrix<double, 2, 2>(c.R));
-  m.dt = microkf_test::model_constant<S>(1.0);  // the file's dt
+  m.dt = microkf::model_constant<S>(1.0);  // the file's dt
   return m;
 }
 

@@ -4,6 +4,7 @@
 // injected gyro bias (tests/support/microkf_test/tilt_tracking.hpp).
 #include "tilt_scaled_ekf.hpp"
 
+#include <microkf_test/synthetic_imu.hpp>
 #include <microkf_test/tilt_tracking.hpp>
 
 #include <string>
@@ -14,4 +15,14 @@ TEST_CASE("Scaled tilt EKF: q16_16 and q1_31 track double over the whole recordi
   const std::string file = GENERATE(as<std::string>{}, "02_undisturbed_slow_rotation_B.csv",
                                     "05_undisturbed_slow_rotation_with_breaks_B.csv");
   microkf_test::check_tilt_tracks_double<tilt::ScaledTiltEkf>(file);
+}
+
+TEST_CASE("Scaled tilt EKF: q16_16 and q1_31 track double on synthetic stress") {
+  using microkf_test::ImuCondition;
+  const ImuCondition c = GENERATE(ImuCondition::axis_near_vertical, ImuCondition::long_rest,
+                                  ImuCondition::fast_motion, ImuCondition::gyro_saturation,
+                                  ImuCondition::cold_start_bias);
+  const double bias_deg_s = c == ImuCondition::cold_start_bias ? 11.5 : 2.0;  // 0.2 rad/s
+  microkf_test::check_tilt_tracks_double<tilt::ScaledTiltEkf>(microkf_test::synthetic_imu(c),
+                                                             microkf_test::to_string(c), {0.0, bias_deg_s});
 }

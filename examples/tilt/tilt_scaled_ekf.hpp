@@ -30,19 +30,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
-#include <type_traits>
 
 namespace tilt {
-
-/// A physical constant in the model scalar S (set-up or host code).
-template <class S>
-S si_constant(double v) {
-  if constexpr (std::is_same_v<S, microkf::IntegerFloat>) {
-    return microkf::IntegerFloat::from_double(v);
-  } else {
-    return static_cast<S>(v);
-  }
-}
 
 /// theta_k = theta_{k-1} + dt (u - b), b_k = b_{k-1}; Q set per step.
 template <class S>
@@ -107,7 +96,7 @@ class ScaledTiltEkf {
 
   explicit ScaledTiltEkf(const TiltParams& params, const microkf::ScalingOptions& scaling = {})
       : params_(params), scaling_(scaling) {
-    gravity_.g = si_constant<S>(params.gravity);
+    gravity_.g = microkf::model_constant<S>(params.gravity);
   }
 
   /// One step; the first one initialises the angle from its accelerometer (no predict).
@@ -127,10 +116,10 @@ class ScaledTiltEkf {
     double q_bias = params_.bias_random_walk * params_.bias_random_walk * in.dt;
     const double floor = params_.min_bias_sigma * params_.min_bias_sigma;
     if (floor - P(1, 1) > q_bias) q_bias = floor - P(1, 1);
-    process_.q(0, 0) = si_constant<S>(q_angle);
+    process_.q(0, 0) = microkf::model_constant<S>(q_angle);
     process_.q(0, 1) = S(0);
     process_.q(1, 0) = S(0);
-    process_.q(1, 1) = si_constant<S>(q_bias);
+    process_.q(1, 1) = microkf::model_constant<S>(q_bias);
     Eigen::Matrix<double, 1, 1> u;
     u << in.rate;
     const microkf::Status predicted = filter_->predict(process_, u, in.dt);
@@ -143,8 +132,8 @@ class ScaledTiltEkf {
     const double c = std::cos(center), s = std::sin(center);
     Eigen::Vector2d z(ay * c - az * s, az * c + ay * s);
     const double r = params_.gravity * params_.gravity * angle_variance(in, params_);
-    gravity_.center = si_constant<S>(center);
-    gravity_.r(0, 0) = si_constant<S>(r);
+    gravity_.center = microkf::model_constant<S>(center);
+    gravity_.r(0, 0) = microkf::model_constant<S>(r);
     gravity_.r(1, 1) = gravity_.r(0, 0);
     gravity_.r(0, 1) = S(0);
     gravity_.r(1, 0) = S(0);

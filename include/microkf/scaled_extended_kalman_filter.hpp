@@ -92,6 +92,18 @@ struct ModelScalarOps<IntegerFloat> {
 
 } // namespace detail
 
+/// A physical constant of a model in its scalar S, for models written once for every S:
+/// IntegerFloat::from_double on IntegerFloat (constexpr: at compile time for a constant
+/// expression), a plain conversion on float and double. Call it at set-up, not in f or h.
+template <class S>
+constexpr S model_constant(double v) noexcept {
+  if constexpr (std::is_same_v<S, IntegerFloat>) {
+    return IntegerFloat::from_double(v);
+  } else {
+    return static_cast<S>(v);
+  }
+}
+
 template <class T, int N, int M, int Nu>
 class Scaled<ExtendedKalmanFilter<T, N, M, Nu>> : protected Scaled<KalmanFilter<T, N, M, Nu>> {
   using Base = Scaled<KalmanFilter<T, N, M, Nu>>;
@@ -334,8 +346,10 @@ private:
   /// |K~_ij H~_ji| = |K_ij H_ji| < 1, and a power-of-two unit leaves that row's largest H~ in
   /// (1/2, 1], so K~ alone may reach 2 and saturate (a precise measurement: K H near 1). Each
   /// row is therefore also scaled by s_k in [1, 2) (an exact similarity, E = diag(2^f s)), so
-  /// that its largest |H~| is 1 - 2^-10: then |K~| < 1 whenever K H < 1 - 2^-10. The innovation
-  /// and S of the UpdateResult carry s_k (and s_k s_l) besides the units; the NIS does not.
+  /// that its largest |H~| is 1 - 2^-20: then |K~| < 1 whenever K H < 1 - 2^-20, i.e. while
+  /// H P H^T / R stays below about 10^6 (a prior 1000 times the measurement's sigma). The
+  /// innovation and S of the UpdateResult carry s_k (and s_k s_l) besides the units; the NIS
+  /// does not.
   static constexpr bool kUnitRange = scales && T::frac_bits >= 31;
   void scale_rows(std::array<detail::Normalised, M * N>& nH, std::array<detail::Normalised, M * M>& nR,
                   std::array<detail::Normalised, M>& ny) const noexcept {
@@ -360,8 +374,8 @@ private:
         sk.exponent = -30;
         continue;
       }
-      // s = (2^31 - 2^21) / top in (1, 2): as m 2^-30 with m in [2^30, 2^31).
-      constexpr std::uint64_t target = (std::uint64_t{1} << 31) - (std::uint64_t{1} << 21);
+      // s = (2^31 - 2^11) / top in (1, 2): as m 2^-30 with m in [2^30, 2^31).
+      constexpr std::uint64_t target = (std::uint64_t{1} << 31) - (std::uint64_t{1} << 11);
       sk.mantissa = static_cast<std::int32_t>((target << 30) / top);
       sk.exponent = -30;
     }

@@ -492,9 +492,20 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           s = saturated ? Status::saturated : filter_.predict_to(x, F_, Q);
         } else if constexpr (Nu > 0) {
           if (u_raw || u_phys) {
+            // x~ = F~ x~ + (B u)~ with B u formed from B's 31-bit mantissas and the input as
+            // given, rounded once into the state's unit: a B~ word in (1/2, 1] would keep only
+            // F bits (16 on Q16.16) and err by |B~ u~| 2^-17 every step, a drift while the input
+            // keeps its sign (a fast rotation).
             bool saturated = false;
-            const Input u = to_stored<Physical>(u_raw, u_exponent, u_phys, g_, saturated);
-            s = saturated ? Status::saturated : filter_.predict(F_, B_, u, Q);
+            const State bu = input_increment<Physical>(u_raw, u_exponent, u_phys, saturated);
+            if (!saturated) {
+              OverflowScope scope;
+              State x = detail::kernel_product(F_, filter_.x());
+              x += bu;
+              saturated = scope.saturated();
+              if (!saturated) s = filter_.predict_to(x, F_, Q);
+            }
+            if (saturated) s = Status::saturated;
           } else {
             s = filter_.predict(F_, Q);
           }
@@ -630,6 +641,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
         if (batch_gain) {
           gain_ = K;
           have_gain_ = true;
+          if (scaling_.schedule) balance_row_units(r, K);
         }
         note_resolution();
       } else if (moved) {
@@ -646,7 +658,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     State x;
     Covariance P;
     std::array<int, N> e;
-    std::array<int, M> f;
+    std::array<int, M> f, row_offset;
     int c;
     std::array<detail::Normalised, M * M> unit_R;
     std::array<std::int64_t, N * N> acc;
@@ -654,11 +666,12 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     bool have_gain;
   };
   Snapshot snapshot() const noexcept {
-    return Snapshot{filter_.x(), filter_.P(), e_, f_, c_, unit_R_, acc_, gain_, have_gain_};
+    return Snapshot{filter_.x(), filter_.P(), e_, f_, row_offset_, c_, unit_R_, acc_, gain_, have_gain_};
   }
   void restore(const Snapshot& s) noexcept {
     const bool same_R = same_octaves(s.unit_R, unit_R_);
     unit_R_ = s.unit_R;
+    row_offset_ = s.row_offset;
     // (a scaled EKF restores its H before this, so derive_units() finds the snapshot's f)
     if (s.e != e_ || s.c != c_ || !same_R || s.f != f_) {
       e_ = s.e;
@@ -717,6 +730,50 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
   }
   State normalised_to_stored(const std::array<detail::Normalised, N>& v, bool& saturated) const noexcept {
     return normalised_to_stored(v, e_, saturated);
+  }
+
+  /// (B u)~_i = sum_l B_il u_l 2^-e_i: each product exact (a 31-bit mantissa times the input
+  /// word, or its normalised double), summed 16 bits below the ulp, rounded once. `saturated`
+  /// when it does not fit a word.
+  template <bool Physical>
+  State input_increment(const Input* u_raw, int u_exponent, const PhysicalInput* u_phys,
+                        bool& saturated) const noexcept {
+    constexpr int FB = T::frac_bits;
+    constexpr int guard = 16;
+    std::array<detail::Normalised, kNuSlots> nu{};
+    for (int l = 0; l < Nu; ++l) {
+      if constexpr (Physical) {
+        (void)u_raw;
+        (void)u_exponent;
+        nu[static_cast<std::size_t>(l)] = detail::Normalised::from_double((*u_phys)(l));
+      } else {
+        (void)u_phys;
+        nu[static_cast<std::size_t>(l)] = normalise_word((*u_raw)(l).raw(), u_exponent - FB);
+      }
+    }
+    constexpr std::uint64_t limit = std::uint64_t{1} << (31 + guard);  // beyond: no word holds it
+    State v;
+    for (int i = 0; i < N; ++i) {
+      std::int64_t sum = 0;  // |sum| <= Nu 2^47
+      for (int l = 0; l < Nu; ++l) {
+        const auto& b = nB_[static_cast<std::size_t>(i * kNuSlots + l)];
+        const auto& u = nu[static_cast<std::size_t>(l)];
+        if (b.is_zero() || u.is_zero()) continue;
+        const std::uint64_t p = static_cast<std::uint64_t>(detail::magnitude32(b.mantissa)) *
+                                detail::magnitude32(u.mantissa);
+        std::uint64_t m = detail::shift_magnitude(p, b.exponent + u.exponent + FB + guard - exponent_of(i));
+        if (m > limit) {
+          saturated = true;
+          m = limit;
+        }
+        const bool negative = (b.mantissa < 0) != (u.mantissa < 0);
+        sum += negative ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+      }
+      const auto r = detail::saturate_signed_magnitude(detail::shift_magnitude(detail::magnitude64(sum), -guard), sum < 0);
+      saturated = saturated || r.saturated;
+      v(i) = T::from_raw(r.raw);
+    }
+    return v;
   }
 
   /// Inputs or measurements in their stored units 2^units[k]: from doubles (Physical), or from
@@ -802,6 +859,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           if (need > f) f = need;
         }
       }
+      if (f != kNone && row_offset_[static_cast<std::size_t>(k)] > 0) f = offset_row_unit(k, f);
       // R~_kk = R_kk 2^(c - 2 f_k) inside covariance_bits at the nominal c: a noisy row takes
       // a coarser unit (H~ below 1) rather than lowering c for every state. (At the current c
       // the rule would be circular: a c lowered once would set f, and f would hold c down.)
@@ -837,6 +895,73 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
         }
       }
       g_[static_cast<std::size_t>(l)] = g == -kNone ? 0 : g;
+    }
+  }
+
+  /// Row k's unit coarsened by its gain-balance offset (balance_row_units()) from f_H, the
+  /// finest unit with |H~| <= 1: H~ keeps min_coefficient_bits significant bits (any number of
+  /// octaves when every entry of the row is a power of two, exact in every unit) and R~_kk
+  /// keeps 2^warn_variance_bits ulp.
+  int offset_row_unit(int k, int f_H) const noexcept {
+    constexpr int FB = T::frac_bits;
+    bool exact = true;
+    for (int j = 0; j < N; ++j) {
+      const auto& h = nH_[static_cast<std::size_t>(k * N + j)];
+      exact = exact && (h.is_zero() || detail::magnitude32(h.mantissa) == (std::uint32_t{1} << 30));
+    }
+    int d = row_offset_[static_cast<std::size_t>(k)];
+    const int cap = exact ? FB - 1 : FB - scaling_.min_coefficient_bits;
+    if (d > cap) d = cap;
+    int f = f_H + d;
+    const auto& r = unit_R_[static_cast<std::size_t>(k * M + k)];
+    if (!r.is_zero()) {  // raw R~ = R 2^(FB + c - 2 f) >= 2^warn_variance_bits
+      const int f_max = detail::floor_half(r.log2_floor() + FB + c_ - scaling_.warn_variance_bits);
+      if (f > f_max) f = f_max > f_H ? f_max : f_H;
+    }
+    return f;
+  }
+
+  /// Formats with integer bits (Q16.16): an update adds K~ y~ to x~, and both factors carry a
+  /// rounding of 2^-(F+1). In the finest measurement unit (H~ near 1) a precise state and a
+  /// noisy measurement give K~ = K of a few ulp (a tilt KF at 285 Hz: K ~ 1e-3, 6 bits) while
+  /// y~ has room to spare: the update's rounding, 2^-(F+1) (|y~| + |K~|), is dominated by K~
+  /// and does not average out while the innovation keeps its sign (a fast rotation). Moving
+  /// row k's unit by d scales its gains by 2^d and its innovation by 2^-d; the rounding is
+  /// least when |K~| is near the innovation's standard deviation sqrt(S~_kk 2^-c). From the
+  /// last update's gain of the state that sets the row (its largest |H~|) and S~, in bit
+  /// lengths: d = ((L_S - F - c) - 2 (L_K - F)) / 4, applied when it is 2 or more either way.
+  /// Q1.31 keeps the finest unit (|K~| < 1 binds there, and small values keep their bits).
+  template <class Result>
+  void balance_row_units(const Result& r, const Gain& K) noexcept {
+    constexpr int FB = T::frac_bits;
+    if constexpr (FB >= 31) {
+      (void)r;
+      (void)K;
+    } else {
+      bool moved = false;
+      for (int k = 0; k < M; ++k) {
+        int top = -1;
+        std::uint32_t h_max = 0;
+        for (int j = 0; j < N; ++j) {
+          const std::uint32_t h = detail::magnitude32(H_(k, j).raw());
+          if (h > h_max) {
+            h_max = h;
+            top = j;
+          }
+        }
+        if (top < 0) continue;
+        const int lk = detail::bit_length(detail::magnitude32(K(top, k).raw()));
+        const std::int32_t s = r.S(k, k).raw();
+        const int ls = s > 0 ? detail::bit_length(static_cast<std::uint32_t>(s)) : 0;
+        if (lk == 0 || ls == 0) continue;
+        const int d = detail::floor_quarter((ls - FB - c_) - 2 * (lk - FB));
+        if (d > -2 && d < 2) continue;
+        int& offset = row_offset_[static_cast<std::size_t>(k)];
+        const int next = offset + d > 0 ? offset + d : 0;
+        moved = moved || next != offset;
+        offset = next;
+      }
+      if (moved) rederive_measurement_units();
     }
   }
 
@@ -1262,6 +1387,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
   std::array<int, N> e_{};
   std::array<bool, N> e_fixed_{};
   std::array<int, M> f_{};
+  std::array<int, M> row_offset_{};  // octaves of f above the finest (balance_row_units)
   std::array<int, kNuSlots> g_{};
   int c_ = 0;
   int noise_limit_ = 0;  // noise_covariance_limit(unit_R_) in the current units

@@ -124,7 +124,9 @@ constexpr IntegerFloatParts integer_float_round(bool negative, std::uint64_t mag
   // One shift brings the top bit to 2^30: exact to the left, rounded half away to the right
   // (shift_magnitude). Only a right shift that rounds up from 2^31 - 1/2 can reach 2^31.
   const int shift = 31 - bit_length(magnitude);
-  std::uint64_t m = shift_magnitude(magnitude, shift);
+  // (shift_magnitude's two cases, without its saturation test: the left shift cannot overflow)
+  std::uint64_t m = shift >= 0 ? magnitude << shift
+                               : (magnitude >> -shift) + ((magnitude >> (-shift - 1)) & 1u);
   exponent -= shift;
   if (m >> 31) {
     m >>= 1;  // exactly 2^31 -> 2^30: nothing is lost

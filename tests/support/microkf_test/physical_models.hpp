@@ -1,10 +1,10 @@
 // The range-bearing reference case (ekf_range.json) written once in physical units, templated
 // on the model scalar S, as a user of Scaled<ExtendedKalmanFilter> writes a model: constants
-// built at set-up (model_constant), plain arithmetic and sqrt/atan2 found by ADL in the steps.
+// built at set-up (microkf::model_constant), plain arithmetic and sqrt/atan2 found by ADL in the steps.
 // S = double, float or microkf::IntegerFloat (the scaled fixed-point filters' model scalar).
 #pragma once
 
-#include <microkf/scalar/integer_float.hpp>
+#include <microkf/scaled_extended_kalman_filter.hpp>  // microkf::model_constant
 
 #include <Eigen/Core>
 
@@ -13,21 +13,11 @@
 
 namespace microkf_test {
 
-/// A physical constant in the model scalar (set-up time).
-template <class S>
-S model_constant(double v) {
-  if constexpr (std::is_same_v<S, microkf::IntegerFloat>) {
-    return microkf::IntegerFloat::from_double(v);
-  } else {
-    return static_cast<S>(v);
-  }
-}
-
 template <class S, int R, int C>
 Eigen::Matrix<S, R, C> model_matrix(const Eigen::Matrix<double, R, C>& m) {
   Eigen::Matrix<S, R, C> out;
   for (int i = 0; i < R; ++i) {
-    for (int j = 0; j < C; ++j) out(i, j) = model_constant<S>(m(i, j));
+    for (int j = 0; j < C; ++j) out(i, j) = microkf::model_constant<S>(m(i, j));
   }
   return out;
 }

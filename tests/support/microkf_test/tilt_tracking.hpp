@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -53,13 +54,15 @@ TiltTrace run_tilt(const std::vector<tilt::StepInput<double>>& in, const tilt::T
 
 /// The checks of issue 13's tilt goal: every step ok, the RMS of the angle minus double's at
 /// most 0.02 degree, and the angle variance within 2x of double's at every step after the first.
+/// On a recording whose first 4 s are a rest (the noise window), with gyro biases injected
+/// after the calibration (deg/s), at 285.7 Hz and decimated to 26 Hz.
 template <template <class> class Filter>
-void check_tilt_tracks_double(const std::string& file) {
+void check_tilt_tracks_double(const tilt::Recording& rec, const std::string& file,
+                              std::initializer_list<double> injections = {0.0, 2.0}) {
   constexpr double kDeg = 180.0 / tilt::kPi;
   INFO(file);
-  const tilt::Recording rec = load_tilt_recording(file);
   const tilt::TiltParams p = tilt::params_from_rest_noise(tilt::measure_rest_noise(rec, 0.0, 4.0));
-  for (double inject_deg_s : {0.0, 2.0}) {
+  for (double inject_deg_s : injections) {
     std::vector<tilt::StepInput<double>> in;
     for (std::size_t i = 0; i < rec.size(); ++i) {
       const tilt::ImuSample<double> s{rec.gyr_x[i] + inject_deg_s / kDeg, rec.gyr_y[i], rec.gyr_z[i],
@@ -91,6 +94,11 @@ void check_tilt_tracks_double(const std::string& file) {
       compare(q31, "q1_31");
     }
   }
+}
+
+template <template <class> class Filter>
+void check_tilt_tracks_double(const std::string& file) {
+  check_tilt_tracks_double<Filter>(load_tilt_recording(file), file);
 }
 
 } // namespace microkf_test

@@ -45,7 +45,8 @@ constexpr std::uint64_t magnitude64(std::int64_t v) noexcept {
 constexpr std::uint64_t shift_magnitude(std::uint64_t magnitude, int shift) noexcept {
   if (magnitude == 0) return 0;
   if (shift >= 0) {
-    if (shift >= 63 || bit_length(magnitude) + shift > 63) return std::uint64_t{1} << 63;
+    // bit_length(magnitude) + shift > 63, without counting the bits
+    if (shift >= 63 || magnitude > (~std::uint64_t{0} >> 1 >> shift)) return std::uint64_t{1} << 63;
     return magnitude << shift;
   }
   const int right = -shift;

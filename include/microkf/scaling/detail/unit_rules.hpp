@@ -15,6 +15,8 @@ namespace detail {
 
 /// ceil(a / 2) for any sign.
 constexpr int ceil_half(int a) noexcept { return a >= 0 ? (a + 1) / 2 : -((-a) / 2); }
+constexpr int floor_half(int a) noexcept { return a >= 0 ? a / 2 : -((-a + 1) / 2); }
+constexpr int floor_quarter(int a) noexcept { return a >= 0 ? a / 4 : -((-a + 3) / 4); }
 
 /// Bounds, in raw bits of a 32-bit word (2^31 is the format's range).
 struct UnitBounds {
