@@ -14,6 +14,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
+#include <vector>
 
 using microkf::Status;
 using microkf_test::OracleCase;
@@ -199,4 +201,72 @@ TEST_CASE("Scaled EKF: a failed step leaves the filter bit for bit as it was") {
   run(double{});
   run(microkf::q16_16{});
   run(microkf::q1_31{});
+}
+
+namespace {
+
+struct PendulumRun {
+  std::vector<double> theta;
+  double final_variance = 0.0;
+  int not_ok = 0;
+  std::uint8_t warnings = 0;
+};
+
+/// 20 s at 100 Hz from theta = 0.3 rad, measured by the bob's position (sigma 1 mm), the filter
+/// started at 0.25 rad with a prior of 0.1 rad and rad/s: a prior 50 times the measurement's
+/// sigma (H P H^T / R = 2500 at the first update), and a tiny Q (1e-10, 1e-6).
+template <class T>
+PendulumRun run_pendulum() {
+  using Ekf = microkf::Scaled<microkf::ExtendedKalmanFilter<T, 2, 1>>;
+  using S = typename Ekf::ModelScalar;
+  microkf_test::PhysicalPendulum<S> motion;
+  motion.Q = microkf_test::model_matrix<S, 2, 2>((Eigen::Matrix2d() << 1e-10, 0, 0, 1e-6).finished());
+  microkf_test::PhysicalBobPosition<S> sensor;
+  sensor.R(0) = microkf::model_constant<S>(1e-6);
+  microkf_test::PhysicalPendulum<double> truth_model;
+  truth_model.Q.setZero();
+  std::mt19937 rng(12345);
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  Eigen::Vector2d truth(0.3, 0.0);
+  Ekf ekf(Eigen::Vector2d(0.25, 0.0), Eigen::Matrix2d::Identity() * 0.01);
+  REQUIRE(ekf.status() == Status::ok);
+  PendulumRun r;
+  for (int k = 0; k < 2000; ++k) {
+    truth = truth_model.f(truth, Eigen::Matrix<double, 0, 1>(), 0.01);
+    if (ekf.predict(motion, 0.01) != Status::ok) ++r.not_ok;
+    const Eigen::Matrix<double, 1, 1> z(0.5 * std::sin(truth(0)) + noise(rng));
+    if (ekf.update(sensor, z).status != Status::ok) ++r.not_ok;
+    r.theta.push_back(ekf.x()(0));
+  }
+  r.final_variance = ekf.P()(0, 0);
+  r.warnings = ekf.scaling_warnings();
+  return r;
+}
+
+} // namespace
+
+TEST_CASE("Scaled EKF: a pendulum whose F couples its states both ways, and a confident update") {
+  // The pendulum's F_01 F_10 = -2e-3 leaves Q16.16 fewer than 12 bits for one of them in any
+  // units: the states refine together (the coefficients then stay as they are) and the
+  // filter says coefficient_low. On Q1.31 the first updates have K H = 0.9996: the row scale
+  // keeps the gain in range. Tolerances: 1e-6 rad (q16_16) and 1e-7 rad (q1_31) RMS from
+  // double, 0.2 % and 0.02 % of its final sigma (5.9e-4 rad); measured 9.4e-8 and 2.3e-8.
+  const PendulumRun d = run_pendulum<double>();
+  const PendulumRun a = run_pendulum<microkf::q16_16>();
+  const PendulumRun b = run_pendulum<microkf::q1_31>();
+  auto rms = [&](const PendulumRun& r) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < r.theta.size(); ++k) sum += std::pow(r.theta[k] - d.theta[k], 2);
+    return std::sqrt(sum / static_cast<double>(r.theta.size()));
+  };
+  INFO("q16_16 RMS " << rms(a) << " rad, q1_31 " << rms(b) << " rad");
+  CHECK(d.not_ok == 0);
+  CHECK(a.not_ok == 0);
+  CHECK(b.not_ok == 0);
+  CHECK(rms(a) <= 1e-6);
+  CHECK(rms(b) <= 1e-7);
+  CHECK(std::fabs(a.final_variance / d.final_variance - 1.0) <= 4e-3);
+  CHECK(std::fabs(b.final_variance / d.final_variance - 1.0) <= 4e-4);
+  CHECK((a.warnings & microkf::coefficient_low) != 0);
+  CHECK(b.warnings == microkf::scaling_ok);
 }

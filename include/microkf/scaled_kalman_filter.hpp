@@ -1039,6 +1039,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     const State& x = filter_.x();
     const Covariance& P = filter_.P();
     std::array<int, N> e = e_;
+    std::array<bool, N> own_refine{};  // the state's own rules (not F's) allow a finer unit
     // The rules couple the states through F's coefficients: a few passes reach the fixed point
     // (every rule is a lower bound on e_i, so the passes only coarsen after the first).
     for (int pass = 0; pass < (N > 1 ? 2 : 1); ++pass) {
@@ -1066,6 +1067,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
             if (lk > 0) bound(ei + lk - Bounds::gain_bits, ei + lk - (Bounds::gain_bits - 1));
           }
         }
+        own_refine[si] = must == kNone || must <= ei ? (refine != kNone && refine < ei) : false;
         const CoefficientBounds cb = coefficient_bounds(i, e);
         bound(cb.must, cb.refine);
         int next = ei;
@@ -1075,6 +1077,34 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           next = refine;  // every bound holds with its margin at a finer unit
         }
         e[si] = clamp_exponent(next);
+      }
+    }
+    if constexpr (N > 1) {
+      // F's coefficient rules bound the states' exponents relative to each other, so two states
+      // coupled both ways (F_ik and F_ki both non-zero, e.g. a pendulum) may each be unable to
+      // refine alone while refining both leaves every F~ as it is: when every free state's own
+      // rules ask for a finer unit and nothing else moved, all of them refine by one octave
+      // together, if the coefficient rules still hold for the new units.
+      bool joint = e == e_;
+      bool any = false;
+      for (int i = 0; i < N && joint; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        if (e_fixed_[si]) continue;
+        any = true;
+        joint = own_refine[si];
+      }
+      if (joint && any) {
+        std::array<int, N> finer = e_;
+        for (int i = 0; i < N; ++i) {
+          if (!e_fixed_[static_cast<std::size_t>(i)]) finer[static_cast<std::size_t>(i)] = clamp_exponent(e_[static_cast<std::size_t>(i)] - 1);
+        }
+        bool holds = true;
+        for (int i = 0; i < N && holds; ++i) {
+          if (e_fixed_[static_cast<std::size_t>(i)]) continue;
+          const CoefficientBounds cb = coefficient_bounds(i, finer);
+          holds = cb.must == kNone || cb.must <= finer[static_cast<std::size_t>(i)];
+        }
+        if (holds) e = finer;
       }
     }
     // Covariance exponent for the new state units.
@@ -1131,15 +1161,18 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     const int lp_low = 2 * Bounds::sigma_bits - 2 - FB + c_;
     const State& x = filter_.x();
     const Covariance& P = filter_.P();
+    bool all_want = true, any_free = false;
     for (int i = 0; i < N; ++i) {
       const auto si = static_cast<std::size_t>(i);
       const std::int32_t p = P(i, i).raw();
       const int lp = p > 0 ? detail::bit_length(static_cast<std::uint32_t>(p)) : 0;
       if (lp > pb) return false;
       if (e_fixed_[si]) continue;
+      any_free = true;
       const int ei = e_[si];
       const int lx = detail::bit_length(detail::magnitude32(x(i).raw()));
       if (lx >= Bounds::value_bits || lp >= lp_high || coefficient_must_[si] > ei) return false;
+      all_want = all_want && !(lx > Bounds::value_bits - 3 || lp > lp_low || (lx == 0 && lp == 0));
       if (lx > Bounds::value_bits - 3 || lp > lp_low || coefficient_refine_[si] >= ei) continue;
       if (lx == 0 && lp == 0 && coefficient_refine_[si] == kNone) continue;  // nothing bounds it
       bool gain_blocks = false;
@@ -1152,7 +1185,9 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
       }
       if (!gain_blocks) return false;  // a finer unit is allowed
     }
-    return true;
+    // Every free state's own rules want a finer unit, but F's coefficients hold some of them:
+    // the schedule decides whether they can refine together (schedule_units()).
+    return !(N > 1 && all_want && any_free);
   }
 
   /// The transition-coefficient rules' lower bounds on state i's exponent, given the other
