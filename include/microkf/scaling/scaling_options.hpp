@@ -36,7 +36,9 @@ struct ScalingOptions {
   bool schedule = true;
   /// A unit is refined only while every non-zero off-diagonal transition coefficient keeps at
   /// least min_coefficient_bits significant bits (relative rounding of the model at most
-  /// 2^-bits; check_representability's default min_bits is the same 12).
+  /// 2^-bits; check_representability's default min_bits is the same 12), except that states
+  /// coupled both ways refine together (which leaves every coefficient as it is). A measurement
+  /// row's unit keeps its H~ entries at this many bits too (Q16.16's gain balance).
   int min_coefficient_bits = 12;
   /// Below 2^warn_variance_bits ulp (relative resolution 2^-8 = 0.4 %) a stored variance
   /// raises ScalingWarning::variance_low, and a measurement variance noise_low.
