@@ -45,6 +45,9 @@ struct Deviation {
   double max_sigma = 0.0;  // worst |x - x_ref| / sqrt(P_ref_ii), priors and posteriors
   double max_P_rel = 0.0;  // worst |P_ii - P_ref_ii| / P_ref_ii
   int not_ok = 0;
+  int flag_left_up = 0;    // ok steps after which the overflow flag was up (q1_31 retries its
+                           // first updates: the saturated attempt must not leave it behind)
+  std::uint8_t warnings = 0;
 };
 
 /// Replays the file through the physical entry points, or (words) through predict_raw and
@@ -65,9 +68,15 @@ Deviation replay_range(const OracleCase& c, bool words, const microkf::FilterOpt
       d.max_P_rel = std::max(d.max_P_rel, std::fabs(P(i, i) - P_ref(i, i)) / P_ref(i, i));
     }
   };
+  microkf::clear_overflow_flag();
+  auto flag = [&](Status s) {
+    if (s == Status::ok && microkf::overflow_flag()) ++d.flag_left_up;
+    microkf::clear_overflow_flag();
+  };
   for (const auto& s : c.steps) {
     const Status ps = words ? ekf.predict_raw(m.motion, m.dt) : ekf.predict(m.motion, 1.0);
     if (ps != Status::ok) ++d.not_ok;
+    flag(ps);
     compare(s.x_prior, s.P_prior);
     if (s.z) {
       const Eigen::Matrix<double, 2, 1> z = *s.z;
@@ -88,9 +97,11 @@ Deviation replay_range(const OracleCase& c, bool words, const microkf::FilterOpt
         us = ekf.update(m.sensor, z).status;
       }
       if (us != Status::ok) ++d.not_ok;
+      flag(us);
     }
     compare(s.x_post, s.P_post);
   }
+  d.warnings = ekf.scaling_warnings();
   return d;
 }
 
@@ -136,6 +147,8 @@ TEST_CASE("Scaled EKF on fixed point tracks FilterPy from the physical model") {
     INFO("max sigma " << d.max_sigma << ", max P rel " << d.max_P_rel);
     CHECK(d.not_ok == 0);
     CHECK(d.max_sigma <= 0.02);
+    CHECK((d.warnings & microkf::retried) != 0);  // the second update is retried ...
+    CHECK(d.flag_left_up == 0);                   // ... and leaves no flag behind
   }
   SECTION("q16_16 and q1_31, words (no floating point per step)") {
     const Deviation a = replay_range<microkf::q16_16>(c, true);
@@ -269,4 +282,84 @@ TEST_CASE("Scaled EKF: a pendulum whose F couples its states both ways, and a co
   CHECK(std::fabs(b.final_variance / d.final_variance - 1.0) <= 4e-4);
   CHECK((a.warnings & microkf::coefficient_low) != 0);
   CHECK(b.warnings == microkf::scaling_ok);
+}
+
+namespace {
+
+/// The range-bearing models with one fault each, to drive the scaled EKF's failure paths.
+template <class S>
+struct FaultyMotion : microkf_test::PhysicalConstantVelocity<S> {
+  bool divide_by_zero = false;  // f divides by zero: IntegerFloat saturates (flag)
+  typename microkf_test::PhysicalConstantVelocity<S>::State f(
+      const typename microkf_test::PhysicalConstantVelocity<S>::State& x,
+      const typename microkf_test::PhysicalConstantVelocity<S>::Input& u, const S& dt) const {
+    auto next = microkf_test::PhysicalConstantVelocity<S>::f(x, u, dt);
+    if (divide_by_zero) next(0) = next(0) / S(0);
+    return next;
+  }
+};
+
+} // namespace
+
+TEST_CASE("Scaled EKF on fixed point: bad models and inputs get a status and change nothing") {
+  const OracleCase c = microkf_test::load_oracle("ekf_range.json");
+  using T = microkf::q16_16;
+  using Ekf = ScaledEkf<T>;
+  using S = typename Ekf::ModelScalar;
+  RangeModels<S> m = range_models<S>(c);
+  FaultyMotion<S> faulty;
+  faulty.Q = m.motion.Q;
+  Ekf ekf(Eigen::Matrix<double, 4, 1>(c.x0), Eigen::Matrix<double, 4, 4>(c.P0));
+  for (std::size_t k = 0; k < 5; ++k) {
+    REQUIRE(ekf.predict(m.motion, 1.0) == Status::ok);
+    if (c.steps[k].z) REQUIRE(ekf.update(m.sensor, Eigen::Matrix<double, 2, 1>(*c.steps[k].z)).ok());
+  }
+  const auto x = ekf.x_stored();
+  const auto P = ekf.P_stored();
+  const auto e0 = ekf.state_exponent(0);
+  auto unchanged = [&] {
+    REQUIRE(same_bits(ekf.x_stored(), x));
+    REQUIRE(same_bits(ekf.P_stored(), P));
+    REQUIRE(ekf.state_exponent(0) == e0);
+  };
+  SECTION("a model that divides by zero: saturated") {
+    faulty.divide_by_zero = true;
+    CHECK(ekf.predict(faulty, 1.0) == Status::saturated);
+    unchanged();
+    CHECK(ekf.predict_raw(faulty, m.dt) == Status::saturated);
+    unchanged();
+  }
+  SECTION("a sensor with a negative variance: invalid_input") {
+    auto bad = m.sensor;
+    bad.R(1, 1) = -bad.R(1, 1);
+    CHECK(ekf.update(bad, Eigen::Matrix<double, 2, 1>(*c.steps[5].z)).status == Status::invalid_input);
+    unchanged();
+  }
+  SECTION("a negative process variance, dt <= 0 as the model scalar: invalid_input") {
+    auto bad = m.motion;
+    bad.Q(2, 2) = -bad.Q(2, 2);
+    CHECK(ekf.predict(bad, 1.0) == Status::invalid_input);
+    CHECK(ekf.predict_raw(m.motion, S(0)) == Status::invalid_input);
+    CHECK(ekf.predict_raw(m.motion, -m.dt) == Status::invalid_input);
+    unchanged();
+  }
+  SECTION("a measurement word far outside every unit the limits allow: saturated") {
+    typename Ekf::Measurement z;
+    z(0) = T::from_raw(0x40000000);
+    z(1) = T::from_raw(0x40000000);
+    CHECK(ekf.update_raw(m.sensor, z, 60).status == Status::saturated);  // 2^74 m
+    unchanged();
+  }
+  SECTION("the caller's overflow flag is kept; a step that succeeds adds none, one that saturates leaves it up") {
+    microkf::raise_overflow_flag();
+    REQUIRE(ekf.predict(m.motion, 1.0) == Status::ok);
+    CHECK(microkf::overflow_flag());
+    microkf::clear_overflow_flag();
+    REQUIRE(ekf.update(m.sensor, Eigen::Matrix<double, 2, 1>(*c.steps[5].z)).ok());
+    CHECK_FALSE(microkf::overflow_flag());
+    faulty.divide_by_zero = true;
+    CHECK(ekf.predict(faulty, 1.0) == Status::saturated);
+    CHECK(microkf::overflow_flag());  // sticky, as after any saturated filter step
+    microkf::clear_overflow_flag();
+  }
 }

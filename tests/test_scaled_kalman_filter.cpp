@@ -272,6 +272,14 @@ TEST_CASE("Scaled KF: construction validates, a failed step leaves everything as
   CHECK((kf.scaling_warnings() & microkf::retried) != 0);
   // And the filter goes on from there.
   CHECK(kf.predict() == Status::ok);
+  // An outlier just beyond the measurement's unit is retried in coarser units and then fits:
+  // ok, with the warning, and the overflow flag as the caller had it.
+  microkf::clear_overflow_flag();
+  kf.clear_scaling_warnings();
+  z << 1.5 * std::ldexp(1.0, 15 + kf.measurement_exponent(0));
+  CHECK(kf.update(z).status == Status::ok);
+  CHECK((kf.scaling_warnings() & microkf::retried) != 0);
+  CHECK_FALSE(microkf::overflow_flag());
 }
 
 TEST_CASE("Scaled KF: a variance or noise the format cannot resolve raises a warning") {

@@ -477,6 +477,9 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     } else {
       // A failed step restores what the step moved: the accumulated noise always, the units,
       // x and P only when the schedule or a retry moved them (snapshots are taken lazily).
+      // A step that succeeds leaves the overflow flag as the caller had it, even when an
+      // attempt saturated before a retry; one that saturates leaves it up (sticky).
+      const bool flag_before = overflow_flag();
       Snapshot& before = saved_;
       bool moved = false;
       // No schedule here: the units move once per step, before the update (where variances
@@ -527,6 +530,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
       }
       if (s == Status::ok) {
         note_resolution();
+        set_overflow_flag(flag_before);
       } else if (moved) {
         restore(before);  // (the accumulator was put back after each failed attempt)
       }
@@ -584,6 +588,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           if (z_phys != nullptr && !std::isfinite((*z_phys)(k))) return invalid_update();
         }
       }
+      const bool flag_before = overflow_flag();  // (as in predict_core)
       Snapshot& before = saved_;
       bool moved = false;
       const auto* call_noise = nR == &nR_ ? nullptr : nR;
@@ -644,6 +649,7 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
           if (scaling_.schedule) balance_row_units(r, K);
         }
         note_resolution();
+        set_overflow_flag(flag_before);
       } else if (moved) {
         restore(before);
       }
