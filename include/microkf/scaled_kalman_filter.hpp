@@ -29,10 +29,14 @@
 //     unit when the value needs it); refining keeps a factor 2 to spare (no oscillation);
 //   - a state whose unit does not set a measurement row's unit keeps that row's last gain |K~|
 //     below the range (Q1.31: below 1), refining only while it stays below half of it;
-//   - off-diagonal transition coefficients keep min_coefficient_bits significant bits where
-//     the value rules allow (else ScalingWarning::coefficient_low) and stay at most 1;
+//   - off-diagonal transition coefficients keep min_coefficient_bits significant bits (a state
+//     refines only while they do; ScalingWarning::coefficient_low when they cannot) and stay
+//     at most 1; states coupled both ways by F refine together when each alone cannot;
 //   - f_k is the finest unit with |H~_kj| <= 1 and R~_kk inside the covariance range (rows
-//     correlated through R share one unit), g_l the coarsest with |B~_il| <= 1;
+//     correlated through R share one unit), g_l the coarsest with |B~_il| <= 1; on formats
+//     with integer bits (Q16.16) f_k is then coarsened until the gain of the state that sets
+//     it is near the innovation's standard deviation (balance_row_units()); B u itself is
+//     formed from B's mantissas and the input, rounded once;
 //   - c is the nominal covariance exponent of UnitBounds, lower only while a diagonal of P~,
 //     Q~ or R~ would leave UnitBounds::covariance_bits (raised only with a factor 4 to spare).
 // Process noise is accumulated 32 bits below the ulp and released into P once it is a few ulp
