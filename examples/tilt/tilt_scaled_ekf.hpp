@@ -19,17 +19,13 @@
 // TiltParams::min_bias_sigma on the bias's. Host code (inputs as double).
 #pragma once
 
-#include "tilt_input.hpp"
-#include "tilt_params.hpp"
-#include "tilt_units.hpp"  // kPi
+#include "tilt_scaled_filter.hpp"
 
 #include <microkf/scaled_extended_kalman_filter.hpp>
 
 #include <Eigen/Core>
 
-#include <algorithm>
 #include <cmath>
-#include <optional>
 
 namespace tilt {
 
@@ -89,75 +85,51 @@ struct SiGravity {
 };
 
 template <class T>
-class ScaledTiltEkf {
+class ScaledTiltEkf : public ScaledTiltFilter<microkf::Scaled<microkf::ExtendedKalmanFilter<T, 2, 2, 1>>> {
+  using Base = ScaledTiltFilter<microkf::Scaled<microkf::ExtendedKalmanFilter<T, 2, 2, 1>>>;
+
  public:
   using Filter = microkf::Scaled<microkf::ExtendedKalmanFilter<T, 2, 2, 1>>;
   using S = typename Filter::ModelScalar;
 
   explicit ScaledTiltEkf(const TiltParams& params, const microkf::ScalingOptions& scaling = {})
-      : params_(params), scaling_(scaling) {
+      : Base(params, scaling) {
     gravity_.g = microkf::model_constant<S>(params.gravity);
   }
 
   /// One step; the first one initialises the angle from its accelerometer (no predict).
   microkf::Status step(const StepInput<double>& in) {
-    if (!filter_) {
-      const Eigen::Vector2d x0(std::atan2(in.acc_y, in.acc_z), params_.initial_bias);
-      Eigen::Matrix2d P0 = Eigen::Matrix2d::Zero();
-      P0(0, 0) = params_.initial_angle_sigma * params_.initial_angle_sigma;
-      P0(1, 1) = params_.initial_bias_sigma * params_.initial_bias_sigma;
-      filter_.emplace(x0, P0, microkf::FilterOptions{}, scaling_);
-      return filter_->status();
+    auto& filter = this->filter_;
+    if (!filter) {
+      filter.emplace(this->initial_state(std::atan2(in.acc_y, in.acc_z)), this->initial_covariance(),
+                     microkf::FilterOptions{}, this->scaling_);
+      return filter->status();
     }
-    // Process noise with the ceiling on the angle variance and the floor on the bias variance.
-    const Eigen::Matrix2d P = filter_->P();
-    const double cap = params_.max_angle_state_sigma * params_.max_angle_state_sigma;
-    double q_angle = std::min(in.q_angle, std::max(cap - P(0, 0), 0.0));
-    double q_bias = params_.bias_random_walk * params_.bias_random_walk * in.dt;
-    const double floor = params_.min_bias_sigma * params_.min_bias_sigma;
-    if (floor - P(1, 1) > q_bias) q_bias = floor - P(1, 1);
-    process_.q(0, 0) = microkf::model_constant<S>(q_angle);
-    process_.q(0, 1) = S(0);
-    process_.q(1, 0) = S(0);
-    process_.q(1, 1) = microkf::model_constant<S>(q_bias);
+    const Eigen::Matrix2d Q = this->process_noise(in);
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) process_.q(i, j) = microkf::model_constant<S>(Q(i, j));
+    }
     Eigen::Matrix<double, 1, 1> u;
     u << in.rate;
-    const microkf::Status predicted = filter_->predict(process_, u, in.dt);
+    const microkf::Status predicted = filter->predict(process_, u, in.dt);
 
     // z_c = Rot(-theta_c) g a / |a| (in-plane accelerometer, magnitude g), theta_c the prior.
-    const double center = filter_->x()(0);
+    const double center = filter->x()(0);
     const double norm = std::hypot(in.acc_y, in.acc_z);
-    const double k = norm > 0.0 ? params_.gravity / norm : 0.0;
+    const double k = norm > 0.0 ? this->params_.gravity / norm : 0.0;
     const double ay = k * in.acc_y, az = k * in.acc_z;
     const double c = std::cos(center), s = std::sin(center);
     Eigen::Vector2d z(ay * c - az * s, az * c + ay * s);
-    const double r = params_.gravity * params_.gravity * angle_variance(in, params_);
+    const double r = this->params_.gravity * this->params_.gravity * angle_variance(in, this->params_);
     gravity_.center = microkf::model_constant<S>(center);
     gravity_.r(0, 0) = microkf::model_constant<S>(r);
     gravity_.r(1, 1) = gravity_.r(0, 0);
     gravity_.r(0, 1) = S(0);
     gravity_.r(1, 0) = S(0);
-    const microkf::Status updated = filter_->update(gravity_, z).status;
-
-    Eigen::Vector2d x = filter_->x();
-    if (x(0) > kPi || x(0) <= -kPi) {
-      x(0) = std::remainder(x(0), 2 * kPi);
-      filter_->set_x(x);
-    }
-    return predicted != microkf::Status::ok ? predicted : updated;
+    return this->finish_step(predicted, filter->update(gravity_, z).status);
   }
 
-  bool initialised() const { return filter_.has_value(); }
-  double angle() const { return filter_ ? filter_->x()(0) : 0.0; }  ///< rad
-  double bias() const { return filter_ ? filter_->x()(1) : 0.0; }   ///< rad/s
-  double angle_variance_now() const { return filter_ ? filter_->P()(0, 0) : 0.0; }  ///< rad^2
-  double angle_sigma() const { return std::sqrt(angle_variance_now()); }
-  const Filter& filter() const { return *filter_; }
-
  private:
-  TiltParams params_;
-  microkf::ScalingOptions scaling_;
-  std::optional<Filter> filter_;
   SiTiltProcess<S> process_{};
   SiGravity<S> gravity_{};
 };

@@ -259,17 +259,6 @@ private:
   using Ops = detail::ModelScalarOps<ModelScalar>;
   static constexpr std::size_t idx(int i, int j) noexcept { return static_cast<std::size_t>(i * N + j); }
 
-  /// Same zero pattern and octave on every entry: the unit rules then give the same answer.
-  template <std::size_t K>
-  static bool same_octaves(const std::array<detail::Normalised, K>& a,
-                           const std::array<detail::Normalised, K>& b) noexcept {
-    for (std::size_t k = 0; k < K; ++k) {
-      if (a[k].is_zero() != b[k].is_zero()) return false;
-      if (!a[k].is_zero() && a[k].log2_floor() != b[k].log2_floor()) return false;
-    }
-    return true;
-  }
-
   template <class Process>
   Status predict_model(const Process& process, const ModelInput& u, const ModelScalar& dt) noexcept {
     std::array<detail::Normalised, N * N> nF{}, nQ{};
@@ -294,11 +283,11 @@ private:
     if (!valid) return Status::invalid_input;
     // The Jacobian is this step's F: its words now, the coefficient rules when an octave moved.
     // Q's diagonal bounds the covariance exponent (the bound is cached with the units).
-    const bool F_moved = !same_octaves(nF, this->nF_);
+    const bool F_moved = !Base::same_octaves(nF, this->nF_);
     this->nF_ = nF;
     convert_transition();
     if (F_moved) this->cache_unit_bounds();
-    if (!same_octaves(nQ, this->nQ_)) {
+    if (!Base::same_octaves(nQ, this->nQ_)) {
       this->nQ_ = nQ;
       this->noise_limit_ = this->noise_covariance_limit(this->unit_R_);
     }
@@ -335,7 +324,7 @@ private:
     if constexpr (kUnitRange) scale_rows(nH, nR, ny);
     // The Jacobian is this update's H. An entry that changed octave may move a row's unit
     // (derive_units): the words are then re-expressed; otherwise only H~ is converted.
-    const bool H_moved = !same_octaves(nH, this->nH_);
+    const bool H_moved = !Base::same_octaves(nH, this->nH_);
     this->nH_ = nH;
     if (H_moved) this->rederive_measurement_units();
     convert_measurement_matrix();
@@ -379,16 +368,20 @@ private:
       sk.mantissa = static_cast<std::int32_t>((target << 30) / top);
       sk.exponent = -30;
     }
+    // Products of normalised constants, each rounded once to 31 bits (IntegerFloat's *).
+    const auto times = [](const detail::Normalised& a, const detail::Normalised& b) {
+      return (IntegerFloat::from_normalised(a) * IntegerFloat::from_normalised(b)).to_normalised();
+    };
     for (int k = 0; k < M; ++k) {
       const auto& sk = s[static_cast<std::size_t>(k)];
-      ny[static_cast<std::size_t>(k)] = detail::multiply(ny[static_cast<std::size_t>(k)], sk);
+      ny[static_cast<std::size_t>(k)] = times(ny[static_cast<std::size_t>(k)], sk);
       for (int j = 0; j < N; ++j) {
         auto& h = nH[static_cast<std::size_t>(k * N + j)];
-        h = detail::multiply(h, sk);
+        h = times(h, sk);
       }
       for (int l = 0; l < M; ++l) {
         auto& r = nR[static_cast<std::size_t>(k * M + l)];
-        r = detail::multiply(detail::multiply(r, sk), s[static_cast<std::size_t>(l)]);
+        r = times(times(r, sk), s[static_cast<std::size_t>(l)]);
       }
     }
   }

@@ -52,6 +52,7 @@
 #include "microkf/extended_kalman_filter.hpp"
 #include "microkf/linear_model.hpp"
 #include "microkf/scalar/fixed.hpp"
+#include "microkf/scalar/integer_float.hpp"
 #include "microkf/scaling/detail/power_of_two.hpp"
 #include "microkf/scaling/detail/unit_rules.hpp"
 #include "microkf/scaling/scaling_options.hpp"
@@ -707,21 +708,9 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
 
   // ---- conversions (fixed point) ----------------------------------------------------------
 
-  /// A raw word of value word 2^value_exponent as a normalised constant (integer only).
+  /// A raw word of value word 2^value_exponent as a normalised constant (exact, integer only).
   static detail::Normalised normalise_word(std::int32_t word, int value_exponent) noexcept {
-    detail::Normalised n;
-    if (word == 0) return n;
-    const std::uint32_t m = detail::magnitude32(word);
-    const int shift = 31 - detail::bit_length(m);  // |m| << shift in [2^30, 2^31]
-    std::uint64_t mm = static_cast<std::uint64_t>(m) << shift;
-    int e = value_exponent - shift;
-    if (mm == 0x80000000u) {  // INT32_MIN: 2^31
-      mm >>= 1;
-      ++e;
-    }
-    n.mantissa = word < 0 ? -static_cast<std::int32_t>(mm) : static_cast<std::int32_t>(mm);
-    n.exponent = e;
-    return n;
+    return IntegerFloat::from_word(word, value_exponent).to_normalised();
   }
 
   /// Normalised values (a scaled EKF's f(x) or innovation) as words in the units 2^units[k]:
@@ -1272,11 +1261,13 @@ protected:  // (Scaled<ExtendedKalmanFilter> drives the same machinery with its 
     }
   }
 
-  /// Whether two R's have the same zero pattern and the same octave (floor log2) on every
-  /// entry: the unit rules then give the same measurement units and covariance bound.
-  static bool same_octaves(const std::array<detail::Normalised, M * M>& a,
-                           const std::array<detail::Normalised, M * M>& b) noexcept {
-    for (std::size_t k = 0; k < a.size(); ++k) {
+  /// Whether two sets of constants (two R's, two Jacobians) have the same zero pattern and the
+  /// same octave (floor log2) on every entry: the unit rules then give the same units and
+  /// bounds.
+  template <std::size_t K>
+  static bool same_octaves(const std::array<detail::Normalised, K>& a,
+                           const std::array<detail::Normalised, K>& b) noexcept {
+    for (std::size_t k = 0; k < K; ++k) {
       if (a[k].is_zero() != b[k].is_zero()) return false;
       if (!a[k].is_zero() && a[k].log2_floor() != b[k].log2_floor()) return false;
     }

@@ -130,24 +130,6 @@ struct Normalised {
   double to_double() const noexcept { return std::ldexp(static_cast<double>(mantissa), exponent); }
 };
 
-/// a * b rounded once to 31 significant bits (ties away from zero). Integer only.
-inline Normalised multiply(const Normalised& a, const Normalised& b) noexcept {
-  Normalised n;
-  if (a.is_zero() || b.is_zero()) return n;
-  const bool negative = (a.mantissa < 0) != (b.mantissa < 0);
-  const std::uint64_t p = static_cast<std::uint64_t>(magnitude32(a.mantissa)) * magnitude32(b.mantissa);
-  const int shift = p >= (std::uint64_t{1} << 61) ? 31 : 30;  // p in [2^60, 2^62)
-  std::uint64_t m = shift_magnitude(p, -shift);
-  int e = a.exponent + b.exponent + shift;
-  if (m == (std::uint64_t{1} << 31)) {  // rounded up to 2^31
-    m >>= 1;
-    ++e;
-  }
-  n.mantissa = negative ? -static_cast<std::int32_t>(m) : static_cast<std::int32_t>(m);
-  n.exponent = e;
-  return n;
-}
-
 /// ceil(log2 |v|) of a positive constant: the smallest k with |v| <= 2^k.
 inline int log2_ceil(const Normalised& n) noexcept {
   const std::uint32_t m = magnitude32(n.mantissa);
